@@ -1,0 +1,60 @@
+cmake_minimum_required(VERSION 3.22)
+project(wbc_humanoid VERSION 0.1.0 LANGUAGES C CXX)
+
+# Passivity-based whole-body controller for torque-controlled humanoids.
+# core/      fixed-size, allocation-free controller core (host, ARM Linux, bare-metal Cortex-M7)
+# hal/       interfaces carrying the core's data types      (later issues)
+# drivers/   SocketCAN joint drivers                        (later issues)
+# host-sim/  Simbody humanoid that links the same core      (later issues)
+# tools/     host-side model tools (URDF -> Model, URDF -> generated header)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(WBC_BAREMETAL "Bare-metal build: core and its qemu-system-arm proof image only" OFF)
+option(WBC_SANITIZE "Build everything with ASan and UBSan" OFF)
+option(WBC_BUILD_BENCHMARKS "Build the Google Benchmark harness (host only)" ON)
+
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+
+# Header-only third-party code lives in the host's /usr/include. A cross compiler must not
+# see the host's /usr/include (it holds x86 glibc headers), so expose only Eigen and doctest
+# through a folder of symlinks in the build tree.
+find_path(WBC_EIGEN_DIR Eigen/Core PATHS /usr/include/eigen3 NO_CMAKE_FIND_ROOT_PATH REQUIRED)
+find_path(WBC_DOCTEST_DIR doctest/doctest.h PATHS /usr/include NO_CMAKE_FIND_ROOT_PATH)
+set(WBC_THIRD_PARTY_INCLUDE ${CMAKE_BINARY_DIR}/third_party_include)
+file(MAKE_DIRECTORY ${WBC_THIRD_PARTY_INCLUDE})
+file(CREATE_LINK ${WBC_EIGEN_DIR}/Eigen ${WBC_THIRD_PARTY_INCLUDE}/Eigen SYMBOLIC)
+if(WBC_DOCTEST_DIR)
+  file(CREATE_LINK ${WBC_DOCTEST_DIR}/doctest ${WBC_THIRD_PARTY_INCLUDE}/doctest SYMBOLIC)
+endif()
+
+if(WBC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Flags every core translation unit gets, on every target (PX4 / libcanard style).
+set(WBC_CORE_FLAGS
+  -fno-exceptions -fno-rtti -fno-threadsafe-statics
+  -Wall -Wextra -Wconversion -Wdouble-promotion -Wshadow -Werror)
+
+add_subdirectory(core)
+
+enable_testing()
+if(WBC_BAREMETAL)
+  add_subdirectory(tests/baremetal)
+  return()
+endif()
+
+add_subdirectory(tests/core)
+if(NOT CMAKE_CROSSCOMPILING)
+  add_subdirectory(tools)
+  add_subdirectory(host-sim)
+  add_subdirectory(tests/host)
+  if(WBC_BUILD_BENCHMARKS)
+    add_subdirectory(bench)
+  endif()
+endif()

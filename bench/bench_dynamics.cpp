@@ -1,0 +1,114 @@
+// Google Benchmark of the core's dynamics on the TORO-like model (25 joints, 31 DoF).
+//   build/host-release/bench/wbc_bench_dynamics --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "wbc/core/dynamics_update.hpp"
+#include "wbc/robots/toro_like.hpp"
+
+namespace tl = wbc::toro_like;
+
+namespace {
+
+struct Fixture {
+  tl::Model model;
+  tl::Data data;
+  tl::RobotState state;
+  Fixture() {
+    (void)tl::buildModel(model);
+    std::mt19937 rng(42);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    state.base_position_W = wbc::Vector3(0.1, -0.2, 0.95);
+    state.base_orientation_W = wbc::Quaternion(1.0, 0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng)).normalized();
+    for (int j = 0; j < tl::kNumJoints; ++j) {
+      state.joint_position_rad[j] = 0.3 * u(rng);
+      state.joint_velocity_rad_s[j] = u(rng);
+    }
+    for (int i = 0; i < 6; ++i) state.base_twist_W[i] = 0.5 * u(rng);
+    (void)wbc::computeAllTerms(model, data, state);
+  }
+};
+
+Fixture& fixture() {
+  static Fixture f;
+  return f;
+}
+
+void BM_ForwardKinematics(benchmark::State& st) {
+  Fixture& f = fixture();
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(wbc::forwardKinematics(f.model, f.data, f.state));
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_ForwardKinematics);
+
+void BM_FourFrameJacobiansAndDerivatives(benchmark::State& st) {
+  Fixture& f = fixture();
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(wbc::computeFrameJacobians(f.model, f.data, tl::kEndEffectorFrames));
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_FourFrameJacobiansAndDerivatives);
+
+void BM_CenterOfMassAndJacobian(benchmark::State& st) {
+  Fixture& f = fixture();
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(wbc::computeCenterOfMass(f.model, f.data));
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_CenterOfMassAndJacobian);
+
+void BM_MassMatrixCrba(benchmark::State& st) {
+  Fixture& f = fixture();
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(wbc::computeMassMatrix(f.model, f.data));
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_MassMatrixCrba);
+
+void BM_CoriolisMatrix(benchmark::State& st) {
+  Fixture& f = fixture();
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(wbc::computeCoriolisMatrix(f.model, f.data));
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_CoriolisMatrix);
+
+void BM_Gravity(benchmark::State& st) {
+  Fixture& f = fixture();
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(wbc::computeGravity(f.model, f.data));
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_Gravity);
+
+void BM_ComFrameTransform(benchmark::State& st) {
+  Fixture& f = fixture();
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(wbc::computeComFrameDynamics(f.model, f.data, tl::kEndEffectorFrames));
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_ComFrameTransform);
+
+// One control step's dynamics: FK, 4 frame Jacobians + Jdot, CoM + Jacobian + derivative,
+// M, C, g and the CoM-frame transform.
+void BM_WholeDynamicsUpdate(benchmark::State& st) {
+  Fixture& f = fixture();
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(wbc::computeAllTerms(f.model, f.data, f.state, tl::kEndEffectorFrames));
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_WholeDynamicsUpdate);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,79 @@
+#pragma once
+/// Forward kinematics: body and frame placements and velocities. O(NJ), no allocation.
+#include "wbc/core/data.hpp"
+#include "wbc/core/robot_state.hpp"
+
+namespace wbc {
+
+/// Fills data's kinematic section from the state. Returns kNonFiniteInput /
+/// kInvalidQuaternion (and leaves data untouched, kinematics_valid = false) on bad input.
+template <int NJ, int NF>
+Status forwardKinematics(const Model<NJ, NF>& model, Data<NJ, NF>& data, const RobotState<NJ>& state) {
+  if (!model.initialized) return Status::kModelNotInitialized;
+  const Status valid = validateState(state);
+  if (valid != Status::kOk) {
+    data.kinematics_valid = false;
+    return valid;
+  }
+  data.composite_inertia_valid = false;
+  Pose& X0 = data.X_world_body[0];
+  X0.rotation = state.base_orientation_W.normalized().toRotationMatrix();
+  X0.translation = state.base_position_W;
+  data.angular_velocity_W[0] = state.base_twist_W.template tail<3>();
+  data.origin_velocity_W[0] = state.base_twist_W.template head<3>();
+
+  for (int i = 1; i <= NJ; ++i) {
+    const auto b = static_cast<std::size_t>(i);
+    const auto p = static_cast<std::size_t>(model.parent[b]);
+    const double q = state.joint_position_rad[i - 1];
+    const double qd = state.joint_velocity_rad_s[i - 1];
+    Pose X_parent_body = model.X_parent_joint[b];
+    X_parent_body.rotation = X_parent_body.rotation * rotationAboutAxis(model.joint_axis[b], q);
+    data.X_world_body[b] = data.X_world_body[p] * X_parent_body;
+    const Vector3 axis = data.X_world_body[b].rotation * model.joint_axis[b];
+    data.joint_axis_W[b] = axis;
+    data.angular_velocity_W[b] = data.angular_velocity_W[p] + qd * axis;
+    data.origin_velocity_W[b] =
+        data.origin_velocity_W[p] +
+        data.angular_velocity_W[p].cross(data.X_world_body[b].translation - data.X_world_body[p].translation);
+  }
+
+  for (int i = 0; i <= NJ; ++i) {
+    const auto b = static_cast<std::size_t>(i);
+    const Vector3& pos = data.X_world_body[b].translation;
+    const Vector3& w = data.angular_velocity_W[b];
+    data.twist_O[b].template head<3>() = data.origin_velocity_W[b] + pos.cross(w);
+    data.twist_O[b].template tail<3>() = w;
+    data.inertia_W[b] = model.inertia[b].transformed(data.X_world_body[b]);
+    if (i == 0) continue;
+    const Vector3& a = data.joint_axis_W[b];
+    Vector6& S = data.motion_subspace_O[b];
+    S.template head<3>() = pos.cross(a);
+    S.template tail<3>() = a;
+    // dS/dt = V_parent x S (the axis is fixed in the parent body)
+    const Vector6& Vp = data.twist_O[static_cast<std::size_t>(model.parent[b])];
+    Vector6& Sd = data.motion_subspace_dot_O[b];
+    Sd.template head<3>() = Vp.template tail<3>().cross(S.template head<3>()) + Vp.template head<3>().cross(a);
+    Sd.template tail<3>() = Vp.template tail<3>().cross(a);
+  }
+
+  // Base: v_O = xdot_b + p_b x w_b, so S_b = [[I, [p_b]x], [0, I]] and dS_b = [[0, [xdot_b]x], [0, 0]].
+  data.base_motion_subspace_O.setIdentity();
+  data.base_motion_subspace_O.template topRightCorner<3, 3>() = skew(X0.translation);
+  data.base_motion_subspace_dot_O.setZero();
+  data.base_motion_subspace_dot_O.template topRightCorner<3, 3>() = skew(data.origin_velocity_W[0]);
+
+  for (int f = 0; f < NF; ++f) {
+    const auto fi = static_cast<std::size_t>(f);
+    const auto b = static_cast<std::size_t>(model.frames[fi].body);
+    data.X_world_frame[fi] = data.X_world_body[b] * model.frames[fi].X_body_frame;
+    const Vector3& w = data.angular_velocity_W[b];
+    data.frame_twist_W[fi].template head<3>() =
+        data.origin_velocity_W[b] + w.cross(data.X_world_frame[fi].translation - data.X_world_body[b].translation);
+    data.frame_twist_W[fi].template tail<3>() = w;
+  }
+  data.kinematics_valid = true;
+  return Status::kOk;
+}
+
+}  // namespace wbc

@@ -1,0 +1,254 @@
+#include "wbc/core/model_builder.hpp"
+
+#include <Eigen/Eigenvalues>
+
+namespace wbc {
+
+const char* describe(ModelBuildCode code) {
+  switch (code) {
+    case ModelBuildCode::kOk: return "ok";
+    case ModelBuildCode::kTooManyElements: return "too many URDF links or joints for the builder";
+    case ModelBuildCode::kNameTooLong: return "name too long";
+    case ModelBuildCode::kNonFiniteValue: return "non-finite number";
+    case ModelBuildCode::kMissingInertia: return "missing <inertial> on a moving link";
+    case ModelBuildCode::kInvalidInertia: return "invalid mass or inertia (must be positive definite and satisfy the triangle inequality)";
+    case ModelBuildCode::kUnsupportedJointType: return "unsupported joint type (only revolute, continuous and fixed)";
+    case ModelBuildCode::kUnknownLink: return "joint refers to a link that does not exist";
+    case ModelBuildCode::kKinematicLoop: return "kinematic loop (a link with two parents, or a cycle)";
+    case ModelBuildCode::kDisconnectedLink: return "link not connected to the base link";
+    case ModelBuildCode::kMissingBaseLink: return "base link not found";
+    case ModelBuildCode::kBaseHasParent: return "base link is the child of a joint";
+    case ModelBuildCode::kMissingLimit: return "movable joint without a valid <limit> (lower <= upper, effort > 0, velocity > 0)";
+    case ModelBuildCode::kInvalidAxis: return "zero joint axis";
+    case ModelBuildCode::kDuplicateName: return "duplicate name";
+    case ModelBuildCode::kJointCountMismatch: return "torque-controlled joint count differs from the robot description";
+    case ModelBuildCode::kMissingJoint: return "joint of the robot description is not a movable URDF joint";
+    case ModelBuildCode::kJointOrder: return "robot description lists a joint before its parent joint";
+    case ModelBuildCode::kMissingFrame: return "frame of the robot description is not a URDF link";
+    case ModelBuildCode::kDescriptionMismatch: return "robot description sizes differ from the Model's compile-time sizes";
+  }
+  return "unknown";
+}
+
+namespace detail {
+namespace {
+
+bool finite3(const double* v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
+bool finiteOrigin(const UrdfOrigin& o) {
+  const double* q = o.quaternion_xyzw;
+  return finite3(o.xyz) && std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]) && std::isfinite(q[3]);
+}
+
+int findLink(const UrdfView& urdf, const char* name) {
+  for (int l = 0; l < urdf.num_links; ++l)
+    if (std::strcmp(urdf.links[l].name, name) == 0) return l;
+  return -1;
+}
+int findUrdfJoint(const UrdfView& urdf, const char* name) {
+  for (int j = 0; j < urdf.num_joints; ++j)
+    if (std::strcmp(urdf.joints[j].name, name) == 0) return j;
+  return -1;
+}
+bool movable(UrdfJointType t) { return t == UrdfJointType::kRevolute || t == UrdfJointType::kContinuous; }
+
+ModelBuildResult fail(ModelBuildCode code, const char* kind, const char* name) {
+  ModelBuildResult r;
+  r.code = code;
+  setElement(r, kind, name);
+  return r;
+}
+
+// Mass must be >= 0; a positive mass needs a symmetric positive-definite inertia whose
+// principal moments satisfy the triangle inequality; zero mass needs zero inertia.
+bool validInertia(const UrdfLinkRecord& l) {
+  const double v[] = {l.mass_kg, l.ixx, l.ixy, l.ixz, l.iyy, l.iyz, l.izz};
+  for (double x : v)
+    if (!std::isfinite(x)) return false;
+  if (l.mass_kg < 0.0) return false;
+  Matrix3 inertia;
+  inertia << l.ixx, l.ixy, l.ixz, l.ixy, l.iyy, l.iyz, l.ixz, l.iyz, l.izz;
+  if (l.mass_kg == 0.0) return inertia.isZero(0.0);
+  Eigen::SelfAdjointEigenSolver<Matrix3> eig(inertia, Eigen::EigenvaluesOnly);
+  const Vector3 e = eig.eigenvalues();
+  if (e.minCoeff() <= 0.0) return false;
+  const double tol = 1e-12 * e.maxCoeff();
+  return e[0] + e[1] >= e[2] - tol && e[1] + e[2] >= e[0] - tol && e[0] + e[2] >= e[1] - tol;
+}
+
+}  // namespace
+
+void setElement(ModelBuildResult& result, const char* kind, const char* name) {
+  char* out = result.element;
+  const std::size_t cap = sizeof(result.element) - 1;
+  std::size_t n = 0;
+  auto put = [&](const char* s) {
+    while (*s != '\0' && n < cap) out[n++] = *s++;
+  };
+  put(kind);
+  put(" '");
+  put(name != nullptr ? name : "");
+  put("'");
+  out[n] = '\0';
+}
+
+void copyName(const char* src, Name& dst) {
+  std::size_t n = 0;
+  for (; src != nullptr && src[n] != '\0' && n + 1 < static_cast<std::size_t>(Name::kCapacity); ++n)
+    dst.text[n] = src[n];
+  for (std::size_t i = n; i < static_cast<std::size_t>(Name::kCapacity); ++i) dst.text[i] = '\0';
+}
+
+Pose poseFromOrigin(const UrdfOrigin& origin) {
+  Pose p;
+  const double* q = origin.quaternion_xyzw;
+  p.rotation = Quaternion(q[3], q[0], q[1], q[2]).toRotationMatrix();
+  p.translation = Vector3(origin.xyz[0], origin.xyz[1], origin.xyz[2]);
+  return p;
+}
+
+Pose linkInBody(const UrdfView& urdf, const TreeTables& tables, int link) {
+  // Walk up through fixed or locked joints to the link that defines the body frame,
+  // pre-multiplying: X_body_link = X_body_a * X_a_b * ... * X_p_link.
+  Pose X_body_link;
+  int l = link;
+  while (l != tables.base_link) {
+    const int j = tables.link_parent_joint[l];
+    if (tables.joint_body[j] >= 0) break;  // l is the child of a moving joint: body frame
+    const UrdfJointRecord& joint = urdf.joints[j];
+    Pose X = poseFromOrigin(joint.origin);
+    if (movable(joint.type)) {  // locked joint: frozen at its lock angle
+      X.rotation = X.rotation * rotationAboutAxis(tables.joint_axis[j], tables.joint_lock_rad[j]);
+    }
+    X_body_link = X * X_body_link;
+    l = findLink(urdf, joint.parent);
+  }
+  return X_body_link;
+}
+
+ModelBuildResult resolveTree(const RobotDescription& description, const UrdfView& urdf, int num_joints,
+                             TreeTables& t) {
+  if (urdf.num_links > kMaxUrdfElements || urdf.num_joints > kMaxUrdfElements || urdf.num_links < 1)
+    return fail(ModelBuildCode::kTooManyElements, "robot", urdf.robot_name);
+  t.num_links = urdf.num_links;
+
+  for (int l = 0; l < urdf.num_links; ++l) {
+    const UrdfLinkRecord& link = urdf.links[l];
+    if (std::strlen(link.name) >= static_cast<std::size_t>(Name::kCapacity))
+      return fail(ModelBuildCode::kNameTooLong, "link", link.name);
+    for (int o = 0; o < l; ++o)
+      if (std::strcmp(urdf.links[o].name, link.name) == 0) return fail(ModelBuildCode::kDuplicateName, "link", link.name);
+    if (link.has_inertial && !finiteOrigin(link.inertial_origin))
+      return fail(ModelBuildCode::kNonFiniteValue, "link", link.name);
+    if (link.has_inertial && !validInertia(link)) return fail(ModelBuildCode::kInvalidInertia, "link", link.name);
+    t.link_parent_joint[l] = -1;
+    t.link_body[l] = -1;
+  }
+
+  for (int j = 0; j < urdf.num_joints; ++j) {
+    const UrdfJointRecord& joint = urdf.joints[j];
+    if (std::strlen(joint.name) >= static_cast<std::size_t>(Name::kCapacity))
+      return fail(ModelBuildCode::kNameTooLong, "joint", joint.name);
+    for (int o = 0; o < j; ++o)
+      if (std::strcmp(urdf.joints[o].name, joint.name) == 0)
+        return fail(ModelBuildCode::kDuplicateName, "joint", joint.name);
+    if (!movable(joint.type) && joint.type != UrdfJointType::kFixed)
+      return fail(ModelBuildCode::kUnsupportedJointType, "joint", joint.name);
+    if (!finiteOrigin(joint.origin) || !finite3(joint.axis)) return fail(ModelBuildCode::kNonFiniteValue, "joint", joint.name);
+    const int parent = findLink(urdf, joint.parent);
+    const int child = findLink(urdf, joint.child);
+    if (parent < 0 || child < 0) return fail(ModelBuildCode::kUnknownLink, "joint", joint.name);
+    if (t.link_parent_joint[child] >= 0) return fail(ModelBuildCode::kKinematicLoop, "link", joint.child);
+    t.link_parent_joint[child] = j;
+    t.joint_body[j] = -1;
+    t.joint_lock_rad[j] = 0.0;
+    t.joint_axis[j] = Vector3::Zero();
+    if (movable(joint.type)) {
+      const Vector3 axis(joint.axis[0], joint.axis[1], joint.axis[2]);
+      if (axis.norm() < 1e-9) return fail(ModelBuildCode::kInvalidAxis, "joint", joint.name);
+      t.joint_axis[j] = axis.normalized();
+      const bool limited = joint.type == UrdfJointType::kRevolute;
+      if (!joint.has_limit || !std::isfinite(joint.effort) || !std::isfinite(joint.velocity) || joint.effort <= 0.0 ||
+          joint.velocity <= 0.0 ||
+          (limited && (!std::isfinite(joint.lower) || !std::isfinite(joint.upper) || joint.lower > joint.upper)))
+        return fail(ModelBuildCode::kMissingLimit, "joint", joint.name);
+    }
+  }
+
+  t.base_link = findLink(urdf, description.base_link);
+  if (t.base_link < 0) return fail(ModelBuildCode::kMissingBaseLink, "link", description.base_link);
+  if (t.link_parent_joint[t.base_link] >= 0)
+    return fail(ModelBuildCode::kBaseHasParent, "joint", urdf.joints[t.link_parent_joint[t.base_link]].name);
+
+  // Every link must reach the base by walking up its parent joints.
+  for (int l = 0; l < urdf.num_links; ++l) {
+    int cur = l;
+    int steps = 0;
+    while (cur != t.base_link) {
+      const int j = t.link_parent_joint[cur];
+      if (j < 0) return fail(ModelBuildCode::kDisconnectedLink, "link", urdf.links[l].name);
+      cur = findLink(urdf, urdf.joints[j].parent);
+      if (++steps > urdf.num_links) return fail(ModelBuildCode::kKinematicLoop, "link", urdf.links[l].name);
+    }
+  }
+
+  int actuated = 0;
+  for (int j = 0; j < urdf.num_joints; ++j) {
+    bool locked = false;
+    for (int k = 0; k < description.num_locked_joints; ++k)
+      locked = locked || std::strcmp(urdf.joints[j].name, description.locked_joints[k].name) == 0;
+    t.joint_moving[j] = movable(urdf.joints[j].type) && !locked;
+    if (t.joint_moving[j]) ++actuated;
+  }
+  // A moving link, and the base, must carry mass properties.
+  for (int l = 0; l < urdf.num_links; ++l) {
+    const int j = t.link_parent_joint[l];
+    const bool moving = l == t.base_link || t.joint_moving[j];
+    if (moving && !urdf.links[l].has_inertial) return fail(ModelBuildCode::kMissingInertia, "link", urdf.links[l].name);
+  }
+  if (actuated != num_joints) {
+    ModelBuildResult r = fail(ModelBuildCode::kJointCountMismatch, "robot", urdf.robot_name);
+    r.found = actuated;
+    r.expected = num_joints;
+    return r;
+  }
+  // Locked joints are frozen; the rest of the movable joints must be the description's.
+  for (int k = 0; k < description.num_locked_joints; ++k) {
+    const int j = findUrdfJoint(urdf, description.locked_joints[k].name);
+    if (j < 0 || !movable(urdf.joints[j].type))
+      return fail(ModelBuildCode::kMissingJoint, "locked joint", description.locked_joints[k].name);
+    t.joint_lock_rad[j] = description.locked_joints[k].position_rad;
+  }
+  for (int k = 0; k < num_joints; ++k) {
+    const int j = findUrdfJoint(urdf, description.joint_names[k]);
+    if (j < 0 || !movable(urdf.joints[j].type))
+      return fail(ModelBuildCode::kMissingJoint, "joint", description.joint_names[k]);
+    for (int m = 0; m < description.num_locked_joints; ++m)
+      if (std::strcmp(description.joint_names[k], description.locked_joints[m].name) == 0)
+        return fail(ModelBuildCode::kMissingJoint, "joint", description.joint_names[k]);
+    t.joint_body[j] = k + 1;
+    t.body_joint[k + 1] = j;
+  }
+
+  // Bodies of links: the base, a moving joint's child, or inherited through fixed joints.
+  // Description order must put parents first, so the parent body index is always smaller.
+  t.link_body[t.base_link] = 0;
+  for (int pass = 0; pass < urdf.num_links; ++pass) {
+    for (int l = 0; l < urdf.num_links; ++l) {
+      if (t.link_body[l] >= 0) continue;
+      const int j = t.link_parent_joint[l];
+      const int parent_body = t.link_body[findLink(urdf, urdf.joints[j].parent)];
+      if (parent_body < 0) continue;
+      if (t.joint_body[j] >= 0) {
+        if (parent_body >= t.joint_body[j]) return fail(ModelBuildCode::kJointOrder, "joint", urdf.joints[j].name);
+        t.link_body[l] = t.joint_body[j];
+      } else {
+        t.link_body[l] = parent_body;
+      }
+    }
+  }
+
+  return ModelBuildResult{};
+}
+
+}  // namespace detail
+}  // namespace wbc

@@ -1,0 +1,13 @@
+#include "wbc/robots/toro_like.hpp"
+
+#include "wbc/generated/toro_like_urdf.hpp"
+
+namespace wbc::toro_like {
+
+static_assert(generated::kToroLikeMovableJointCount ==
+                  kNumJoints + static_cast<int>(sizeof(kLockedJoints) / sizeof(kLockedJoints[0])),
+              "models/toro_like.urdf: movable joint count differs from the description (torque-controlled + locked)");
+
+ModelBuildResult buildModel(Model& model) { return wbc::buildModel(kDescription, generated::kToroLikeUrdf, model); }
+
+}  // namespace wbc::toro_like

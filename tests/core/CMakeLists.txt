@@ -1,0 +1,17 @@
+# Core unit tests: doctest, no host-only dependencies, so they also run on aarch64 and armhf
+# (under qemu-user through CMAKE_CROSSCOMPILING_EMULATOR).
+function(wbc_add_core_test name)
+  add_executable(${name} ${ARGN} doctest_main.cpp)
+  target_link_libraries(${name} PRIVATE wbc_core)
+  target_compile_options(${name} PRIVATE -Wall -Wextra -Werror)
+  target_compile_definitions(${name} PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES LABELS core)
+endfunction()
+
+wbc_add_core_test(test_model_builder test_model_builder.cpp)
+wbc_add_core_test(test_dynamics_properties test_dynamics_properties.cpp)
+wbc_add_core_test(test_com_frame test_com_frame.cpp)
+wbc_add_core_test(test_no_allocation test_no_allocation.cpp alloc_counter.cpp)
+target_compile_options(test_no_allocation PRIVATE -include ${CMAKE_CURRENT_SOURCE_DIR}/eigen_assert_hook.hpp)
+wbc_add_core_test(test_bad_input test_bad_input.cpp)

@@ -1,0 +1,75 @@
+// Every real-time entry point of the core runs without touching the heap: Eigen's runtime
+// guard is off (set_is_malloc_allowed(false)) and a counting operator new / malloc shows zero
+// calls. A separate case proves that both the guard and the counter fire.
+#include <doctest/doctest.h>
+
+#include <Eigen/Dense>
+
+#include "alloc_counter.hpp"
+#include "test_support.hpp"
+
+using namespace wbc;
+using namespace wbc::test;
+
+namespace {
+// Runs fn with Eigen's guard off and returns what was counted meanwhile.
+template <typename Fn>
+AllocationCounts countDuring(Fn&& fn) {
+  resetAllocationCounts();
+  Eigen::internal::set_is_malloc_allowed(false);
+  fn();
+  Eigen::internal::set_is_malloc_allowed(true);
+  return allocationCounts();
+}
+}  // namespace
+
+TEST_CASE("GIVEN the guard is armed WHEN code allocates THEN the Eigen guard and the counters fire") {
+  const AllocationCounts c = countDuring([] {
+    Eigen::MatrixXd dynamic(8, 8);  // a dynamic-size matrix must allocate
+    dynamic.setIdentity();
+    // An explicit call: unlike a new-expression, the compiler may not elide it.
+    void* p = ::operator new(sizeof(int));
+    ::operator delete(p);
+  });
+  CHECK(c.eigen_guard_fired >= 1);
+  CHECK(c.operator_new == 1);
+  if (mallocIsCounted()) CHECK(c.malloc >= 2);  // Eigen's malloc and operator new's
+}
+
+TEST_CASE("GIVEN a built model WHEN every real-time dynamics entry point runs THEN nothing allocates") {
+  static tl::Data data;
+  const tl::Model& model = toroModel();
+  std::mt19937 rng(21);
+  const tl::RobotState s = randomState(rng);
+  REQUIRE(computeAllTerms(model, data, s) == Status::kOk);  // warm-up outside the guard
+
+  MatrixRC<6, kNv> J, J_dot;
+  tl::RobotState bad = s;
+  bad.joint_velocity_rad_s[4] = NAN;
+  // Statuses are recorded inside the guarded region and checked after it, so that the test
+  // framework's own bookkeeping cannot be counted.
+  constexpr int kCalls = 12;
+  Status got[kCalls];
+  const AllocationCounts c = countDuring([&] {
+    for (int i = 0; i < 10; ++i) {
+      int n = 0;
+      got[n++] = computeAllTerms(model, data, s);
+      got[n++] = computeAllTerms(model, data, s, tl::kEndEffectorFrames);
+      got[n++] = forwardKinematics(model, data, s);
+      got[n++] = computeFrameJacobians(model, data, allFrames<tl::kNumFrames>());
+      got[n++] = computeFrameJacobian(model, data, tl::kLeftSole, J, &J_dot);
+      got[n++] = computeCenterOfMass(model, data);
+      got[n++] = computeMassMatrix(model, data);
+      got[n++] = computeCoriolisMatrix(model, data);
+      got[n++] = computeGravity(model, data);
+      got[n++] = computeComFrameDynamics(model, data, tl::kEndEffectorFrames);
+      got[n++] = computeAllTerms(model, data, bad) == Status::kNonFiniteInput ? Status::kOk : Status::kSingular;
+      got[n++] = validateState(integrateConfiguration(s, s.velocity(), 1e-3));
+    }
+  });
+  for (int i = 0; i < kCalls; ++i) CHECK(got[i] == Status::kOk);
+  CHECK(c.eigen_guard_fired == 0);
+  CHECK(c.operator_new == 0);
+  CHECK(c.malloc == 0);
+  MESSAGE("malloc counted: " << std::string(mallocIsCounted() ? "yes" : "no (ASan: operator new and Eigen guard only)"));
+}

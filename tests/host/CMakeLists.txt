@@ -1,0 +1,26 @@
+# Host-only tests: urdfdom loading, the build-time generator, and the Simbody cross-check.
+add_executable(test_urdf_loader test_urdf_loader.cpp ../core/doctest_main.cpp)
+target_link_libraries(test_urdf_loader PRIVATE wbc_urdf_loader)
+target_compile_definitions(test_urdf_loader PRIVATE
+  WBC_TORO_URDF="${PROJECT_SOURCE_DIR}/models/toro_like.urdf"
+  WBC_BAD_URDF_DIR="${CMAKE_CURRENT_SOURCE_DIR}/bad_urdf")
+add_test(NAME test_urdf_loader COMMAND test_urdf_loader)
+
+add_test(NAME test_urdf_to_header
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_urdf_to_header.py
+          ${PROJECT_SOURCE_DIR}/tools/urdf_to_header.py ${CMAKE_CURRENT_SOURCE_DIR}/bad_urdf
+          ${PROJECT_SOURCE_DIR}/models/toro_like.urdf)
+set_tests_properties(test_urdf_loader test_urdf_to_header PROPERTIES LABELS host)
+
+# ---- BEGIN test_simbody_crosscheck (host-sim; owner: rigid-body-dynamics) ----------------
+# The core's dynamics against an independent Simbody model of the same URDF.
+if(TARGET wbc_simbody_robot)
+  add_executable(test_simbody_crosscheck test_simbody_crosscheck.cpp ../core/doctest_main.cpp)
+  target_link_libraries(test_simbody_crosscheck PRIVATE wbc_simbody_robot wbc_urdf_loader)
+  target_compile_definitions(test_simbody_crosscheck PRIVATE
+    WBC_TORO_URDF="${PROJECT_SOURCE_DIR}/models/toro_like.urdf")
+  target_compile_options(test_simbody_crosscheck PRIVATE -Wall -Wextra -Werror)
+  add_test(NAME test_simbody_crosscheck COMMAND test_simbody_crosscheck)
+  set_tests_properties(test_simbody_crosscheck PROPERTIES LABELS "host;simbody")
+endif()
+# ---- END test_simbody_crosscheck ---------------------------------------------------------

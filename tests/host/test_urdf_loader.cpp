@@ -1,0 +1,115 @@
+// Host model loading with urdfdom: identical to the generated-header model, and clear
+// errors naming the element for bad URDFs.
+#include <doctest/doctest.h>
+
+#include <cstring>
+#include <string>
+
+#include "urdf_loader.hpp"
+#include "wbc/robots/toro_like.hpp"
+
+using namespace wbc;
+namespace tl = wbc::toro_like;
+
+namespace {
+
+bool samePose(const Pose& a, const Pose& b) { return a.rotation == b.rotation && a.translation == b.translation; }
+bool sameInertia(const BodyInertia& a, const BodyInertia& b) {
+  return a.mass_kg == b.mass_kg && a.com == b.com && a.inertia_com == b.inertia_com;
+}
+
+// A two-joint robot description for the small bad-URDF files.
+constexpr const char* kMiniJoints[] = {"j1", "j2"};
+constexpr const char* kMiniFrames[] = {"b"};
+constexpr RobotDescription kMini{"pelvis", kMiniJoints, 2, kMiniFrames, 1, nullptr, 0};
+
+std::string loadError(const std::string& file, const RobotDescription& d = kMini) {
+  static Model<2, 1> mini;
+  try {
+    tools::loadModel(std::string(WBC_BAD_URDF_DIR) + "/" + file, d, mini);
+  } catch (const tools::UrdfLoadError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string loadToroError(const std::string& file) {
+  static tl::Model model;
+  try {
+    tools::loadModel(std::string(WBC_BAD_URDF_DIR) + "/" + file, tl::kDescription, model);
+  } catch (const tools::UrdfLoadError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("GIVEN the TORO URDF WHEN loaded with urdfdom and from the generated header THEN the Models are identical") {
+  static tl::Model from_urdf, from_header;
+  tools::loadModel(WBC_TORO_URDF, tl::kDescription, from_urdf);
+  REQUIRE(tl::buildModel(from_header).ok());
+  REQUIRE(from_urdf.initialized);
+  CHECK(std::strcmp(from_urdf.robot_name.text, from_header.robot_name.text) == 0);
+  CHECK(from_urdf.total_mass_kg == from_header.total_mass_kg);
+  for (std::size_t b = 0; b < static_cast<std::size_t>(tl::Model::kNumBodies); ++b) {
+    CAPTURE(b);
+    CHECK(from_urdf.parent[b] == from_header.parent[b]);
+    CHECK(from_urdf.depth[b] == from_header.depth[b]);
+    CHECK(samePose(from_urdf.X_parent_joint[b], from_header.X_parent_joint[b]));
+    CHECK(from_urdf.joint_axis[b] == from_header.joint_axis[b]);
+    CHECK(sameInertia(from_urdf.inertia[b], from_header.inertia[b]));
+    CHECK(std::strcmp(from_urdf.body_names[b].text, from_header.body_names[b].text) == 0);
+  }
+  for (std::size_t j = 0; j < static_cast<std::size_t>(tl::kNumJoints); ++j) {
+    CHECK(std::strcmp(from_urdf.joint_names[j].text, from_header.joint_names[j].text) == 0);
+    CHECK(from_urdf.limits[j].position_min_rad == from_header.limits[j].position_min_rad);
+    CHECK(from_urdf.limits[j].position_max_rad == from_header.limits[j].position_max_rad);
+    CHECK(from_urdf.limits[j].velocity_max_rad_s == from_header.limits[j].velocity_max_rad_s);
+    CHECK(from_urdf.limits[j].torque_max_Nm == from_header.limits[j].torque_max_Nm);
+  }
+  for (std::size_t f = 0; f < static_cast<std::size_t>(tl::kNumFrames); ++f) {
+    CHECK(std::strcmp(from_urdf.frames[f].name.text, from_header.frames[f].name.text) == 0);
+    CHECK(from_urdf.frames[f].body == from_header.frames[f].body);
+    CHECK(samePose(from_urdf.frames[f].X_body_frame, from_header.frames[f].X_body_frame));
+    CHECK(from_urdf.frames[f].has_rectangle == from_header.frames[f].has_rectangle);
+    CHECK(from_urdf.frames[f].rectangle_length_m == from_header.frames[f].rectangle_length_m);
+    CHECK(from_urdf.frames[f].rectangle_width_m == from_header.frames[f].rectangle_width_m);
+  }
+}
+
+TEST_CASE("GIVEN the small valid URDF THEN it loads") { CHECK(loadError("valid_mini.urdf").empty()); }
+
+TEST_CASE("GIVEN a bad URDF WHEN loaded on the host THEN the error names the file and the element") {
+  struct Case {
+    const char* file;
+    const char* must_contain;
+  };
+  const Case cases[] = {
+      {"missing_inertia.urdf", "link 'b': missing <inertial>"},
+      {"triangle_inequality.urdf", "link 'b': invalid mass or inertia"},
+      {"unknown_joint_type.urdf", "j2"},  // urdfdom's own message names the joint
+      {"prismatic_joint.urdf", "joint 'j2': unsupported joint type"},
+      {"kinematic_loop.urdf", "a"},
+      {"missing_limit.urdf", "j2"},
+      {"unknown_link.urdf", "ghost"},
+      {"malformed_xml.urdf", "malformed_xml.urdf"},
+      {"no_such_file.urdf", "cannot open file"},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(c.file);
+    const std::string msg = loadError(c.file);
+    CAPTURE(msg);
+    CHECK_FALSE(msg.empty());
+    CHECK(msg.find(c.must_contain) != std::string::npos);
+    CHECK(msg.find(c.file) != std::string::npos);
+  }
+}
+
+TEST_CASE("GIVEN a URDF with another joint count THEN the count error gives both numbers") {
+  const std::string msg = loadToroError("valid_mini.urdf");
+  CAPTURE(msg);
+  CHECK(msg.find("joint count") != std::string::npos);
+  CHECK(msg.find("URDF has 2") != std::string::npos);
+  CHECK(msg.find("expects 25") != std::string::npos);
+}
