@@ -30,82 +30,98 @@ struct Fixture {
   }
 };
 
-Fixture& fixture() {
+// Every benchmark starts from a complete, valid evaluation, so that a step whose
+// prerequisites were cleared by another benchmark (FK clears the composite inertias) is
+// never timed on its early-return path.
+Fixture& fixture(benchmark::State& st) {
   static Fixture f;
+  if (wbc::computeAllTerms(f.model, f.data, f.state) != wbc::Status::kOk) st.SkipWithError("computeAllTerms failed");
   return f;
 }
 
+void check(benchmark::State& st, wbc::Status s) {
+  if (s != wbc::Status::kOk) st.SkipWithError(wbc::describe(s));
+}
+
 void BM_ForwardKinematics(benchmark::State& st) {
-  Fixture& f = fixture();
+  Fixture& f = fixture(st);
   for (auto _ : st) {
     benchmark::DoNotOptimize(wbc::forwardKinematics(f.model, f.data, f.state));
     benchmark::ClobberMemory();
   }
+  check(st, wbc::forwardKinematics(f.model, f.data, f.state));
 }
 BENCHMARK(BM_ForwardKinematics);
 
 void BM_FourFrameJacobiansAndDerivatives(benchmark::State& st) {
-  Fixture& f = fixture();
+  Fixture& f = fixture(st);
   for (auto _ : st) {
     benchmark::DoNotOptimize(wbc::computeFrameJacobians(f.model, f.data, tl::kEndEffectorFrames));
     benchmark::ClobberMemory();
   }
+  check(st, wbc::computeFrameJacobians(f.model, f.data, tl::kEndEffectorFrames));
 }
 BENCHMARK(BM_FourFrameJacobiansAndDerivatives);
 
 void BM_CenterOfMassAndJacobian(benchmark::State& st) {
-  Fixture& f = fixture();
+  Fixture& f = fixture(st);
   for (auto _ : st) {
     benchmark::DoNotOptimize(wbc::computeCenterOfMass(f.model, f.data));
     benchmark::ClobberMemory();
   }
+  check(st, wbc::computeCenterOfMass(f.model, f.data));
 }
 BENCHMARK(BM_CenterOfMassAndJacobian);
 
 void BM_MassMatrixCrba(benchmark::State& st) {
-  Fixture& f = fixture();
+  Fixture& f = fixture(st);
   for (auto _ : st) {
     benchmark::DoNotOptimize(wbc::computeMassMatrix(f.model, f.data));
     benchmark::ClobberMemory();
   }
+  check(st, wbc::computeMassMatrix(f.model, f.data));
 }
 BENCHMARK(BM_MassMatrixCrba);
 
 void BM_CoriolisMatrix(benchmark::State& st) {
-  Fixture& f = fixture();
+  Fixture& f = fixture(st);
   for (auto _ : st) {
     benchmark::DoNotOptimize(wbc::computeCoriolisMatrix(f.model, f.data));
     benchmark::ClobberMemory();
   }
+  check(st, wbc::computeCoriolisMatrix(f.model, f.data));
 }
 BENCHMARK(BM_CoriolisMatrix);
 
 void BM_Gravity(benchmark::State& st) {
-  Fixture& f = fixture();
+  Fixture& f = fixture(st);
   for (auto _ : st) {
     benchmark::DoNotOptimize(wbc::computeGravity(f.model, f.data));
     benchmark::ClobberMemory();
   }
+  check(st, wbc::computeGravity(f.model, f.data));
 }
 BENCHMARK(BM_Gravity);
 
 void BM_ComFrameTransform(benchmark::State& st) {
-  Fixture& f = fixture();
+  Fixture& f = fixture(st);
   for (auto _ : st) {
     benchmark::DoNotOptimize(wbc::computeComFrameDynamics(f.model, f.data, tl::kEndEffectorFrames));
     benchmark::ClobberMemory();
   }
+  check(st, wbc::computeComFrameDynamics(f.model, f.data, tl::kEndEffectorFrames));
 }
 BENCHMARK(BM_ComFrameTransform);
 
 // One control step's dynamics: FK, 4 frame Jacobians + Jdot, CoM + Jacobian + derivative,
 // M, C, g and the CoM-frame transform.
 void BM_WholeDynamicsUpdate(benchmark::State& st) {
-  Fixture& f = fixture();
+  Fixture& f = fixture(st);
   for (auto _ : st) {
     benchmark::DoNotOptimize(wbc::computeAllTerms(f.model, f.data, f.state, tl::kEndEffectorFrames));
     benchmark::ClobberMemory();
   }
+  check(st, wbc::computeAllTerms(f.model, f.data, f.state, tl::kEndEffectorFrames));
 }
 BENCHMARK(BM_WholeDynamicsUpdate);
 

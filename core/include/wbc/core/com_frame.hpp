@@ -17,28 +17,16 @@ namespace wbc {
 
 namespace detail {
 
-/// out = T^T X T for T = [[A, B], [0, I]] (A 6x6, B 6xNJ), exploiting the block structure.
-template <int NJ, typename Out>
-void congruenceWithComTransform(const MatrixRC<6 + NJ, 6 + NJ>& X, const Matrix6& A, const MatrixRC<6, NJ>& B,
-                                Out& out) {
-  const auto X11 = X.template topLeftCorner<6, 6>();
-  const auto X12 = X.template topRightCorner<6, NJ>();
-  const auto X21 = X.template bottomLeftCorner<NJ, 6>();
-  const auto X22 = X.template bottomRightCorner<NJ, NJ>();
-  Matrix6 XA;
-  XA.noalias() = X11 * A;  // first block row of X T
-  MatrixRC<6, NJ> XB = X12;
-  XB.noalias() += X11 * B;
-  MatrixRC<NJ, 6> X2A;
-  X2A.noalias() = X21 * A;  // second block row of X T
-  MatrixRC<NJ, NJ> X2B = X22;
-  X2B.noalias() += X21 * B;
-  out.template topLeftCorner<6, 6>().noalias() = A.transpose() * XA;
-  out.template topRightCorner<6, NJ>().noalias() = A.transpose() * XB;
-  out.template bottomLeftCorner<NJ, 6>() = X2A;
-  out.template bottomLeftCorner<NJ, 6>().noalias() += B.transpose() * XA;
-  out.template bottomRightCorner<NJ, NJ>() = X2B;
-  out.template bottomRightCorner<NJ, NJ>().noalias() += B.transpose() * XB;
+// T = [[A, B], [0, I]] with A = I + [[0, R], [0, 0]], R = [x_c - x_b]x, and B = [[-J], [0]],
+// J = J_com,q (3 x NJ). Products with T touch only three rows or columns, so they cost
+// O(3 (6+NJ)^2) instead of a dense (6+NJ)^3.
+
+/// X <- X T (in place), column by column: col(3..5) += X_:3 R, col(6+j) -= X_:3 J_:j.
+template <int NJ, typename Mat>
+void multiplyComTransformRight(Mat& X, const Matrix3& R, const MatrixRC<3, NJ>& J) {
+  const auto x0 = X.col(0), x1 = X.col(1), x2 = X.col(2);
+  for (int j = 0; j < 3; ++j) X.col(3 + j) += R(0, j) * x0 + R(1, j) * x1 + R(2, j) * x2;
+  for (int j = 0; j < NJ; ++j) X.col(6 + j) -= J(0, j) * x0 + J(1, j) * x1 + J(2, j) * x2;
 }
 
 }  // namespace detail
@@ -59,21 +47,29 @@ Status computeComFrameDynamics(const Model<NJ, NF>& model, Data<NJ, NF>& data, F
   data.com_transform_B_dot.setZero();
   data.com_transform_B_dot.template topRows<3>() = -data.com_jacobian_dot.template rightCols<NJ>();
 
-  detail::congruenceWithComTransform<NJ>(data.mass_matrix, A, data.com_transform_B, data.mass_matrix_com);
-  detail::congruenceWithComTransform<NJ>(data.coriolis_matrix, A, data.com_transform_B, data.coriolis_matrix_com);
-  // + T^T M dT/dt, with dT/dt = [[A_dot, B_dot], [0, 0]]: M dT = [M_:b A_dot, M_:b B_dot].
-  const auto M_b = data.mass_matrix.template leftCols<6>();  // (6+NJ) x 6
-  MatrixRC<6 + NJ, 6> MA;
-  MA.noalias() = M_b * data.com_transform_A_dot;
-  MatrixRC<6 + NJ, NJ> MB;
-  MB.noalias() = M_b * data.com_transform_B_dot;
+  const Matrix3 R = A.template topRightCorner<3, 3>();
+  const Matrix3 R_dot = data.com_transform_A_dot.template topRightCorner<3, 3>();
+  const MatrixRC<3, NJ> J = data.com_jacobian.template rightCols<NJ>();
+  const MatrixRC<3, NJ> J_dot = data.com_jacobian_dot.template rightCols<NJ>();
+
+  // Column operations vectorise on column-major storage, row operations do not: every
+  // T^T X is done as (X^T T)^T.
+  auto& Mc = data.mass_matrix_com;  // T^T M T = (M T)^T T, M symmetric
+  MatrixRC<6 + NJ, 6 + NJ> Y = data.mass_matrix;
+  detail::multiplyComTransformRight<NJ>(Y, R, J);
+  Mc = Y.transpose();
+  detail::multiplyComTransformRight<NJ>(Mc, R, J);
+
+  // C_c = T^T (C T + M dT/dt), with dT/dt = [[A_dot, B_dot], [0, 0]]: M dT = [0, M_:3 R_dot, -M_:3 J_dot].
+  Y = data.coriolis_matrix;
+  detail::multiplyComTransformRight<NJ>(Y, R, J);
+  const auto m0 = data.mass_matrix.col(0), m1 = data.mass_matrix.col(1), m2 = data.mass_matrix.col(2);
+  for (int j = 0; j < 3; ++j) Y.col(3 + j) += R_dot(0, j) * m0 + R_dot(1, j) * m1 + R_dot(2, j) * m2;
+  for (int j = 0; j < NJ; ++j) Y.col(6 + j) -= J_dot(0, j) * m0 + J_dot(1, j) * m1 + J_dot(2, j) * m2;
   auto& Cc = data.coriolis_matrix_com;
-  Cc.template topLeftCorner<6, 6>().noalias() += A.transpose() * MA.template topRows<6>();
-  Cc.template topRightCorner<6, NJ>().noalias() += A.transpose() * MB.template topRows<6>();
-  Cc.template bottomLeftCorner<NJ, 6>() += MA.template bottomRows<NJ>();
-  Cc.template bottomLeftCorner<NJ, 6>().noalias() += data.com_transform_B.transpose() * MA.template topRows<6>();
-  Cc.template bottomRightCorner<NJ, NJ>() += MB.template bottomRows<NJ>();
-  Cc.template bottomRightCorner<NJ, NJ>().noalias() += data.com_transform_B.transpose() * MB.template topRows<6>();
+  Cc = Y.transpose();
+  detail::multiplyComTransformRight<NJ>(Cc, R, J);
+  Cc.transposeInPlace();
 
   data.gravity_com.template head<6>().noalias() = A.transpose() * data.gravity.template head<6>();
   data.gravity_com.template tail<NJ>() = data.gravity.template tail<NJ>();

@@ -9,7 +9,7 @@ template <int NJ, int NF>
 Status computeMassMatrix(const Model<NJ, NF>& model, Data<NJ, NF>& data) {
   if (!data.kinematics_valid) return Status::kKinematicsNotComputed;
   for (int i = 0; i <= NJ; ++i)
-    data.composite_inertia_O[static_cast<std::size_t>(i)] = data.inertia_W[static_cast<std::size_t>(i)].spatialMatrix();
+    data.composite_inertia_O[static_cast<std::size_t>(i)] = OriginInertia::fromBody(data.inertia_W[static_cast<std::size_t>(i)]);
   for (int i = NJ; i >= 1; --i)
     data.composite_inertia_O[static_cast<std::size_t>(model.parent[static_cast<std::size_t>(i)])] +=
         data.composite_inertia_O[static_cast<std::size_t>(i)];
@@ -27,11 +27,11 @@ Status computeMassMatrix(const Model<NJ, NF>& model, Data<NJ, NF>& data) {
       M(6 + j - 1, ck) = mjk;
       M(ck, 6 + j - 1) = mjk;
     }
-    const Vector6 Mbk = Sb.transpose() * F;
+    const Vector6 Mbk = baseSubspaceTransposeTimes(data.X_world_body[0].translation, F);
     M.template block<6, 1>(0, ck) = Mbk;
     M.template block<1, 6>(ck, 0) = Mbk.transpose();
   }
-  const Matrix6 Mbb = Sb.transpose() * data.composite_inertia_O[0] * Sb;
+  const Matrix6 Mbb = Sb.transpose() * data.composite_inertia_O[0].matrix() * Sb;
   M.template topLeftCorner<6, 6>() = 0.5 * (Mbb + Mbb.transpose());  // exactly symmetric
   return Status::kOk;
 }

@@ -50,8 +50,10 @@ struct Data {
 
   // ---- joint-space dynamics  M(q) vdot + C(q, v) v + g(q) = (0, tau) + tau_ext ----------
   bool composite_inertia_valid = false;  ///< set by computeMassMatrix, cleared by forwardKinematics
-  std::array<Matrix6, kNumBodies> composite_inertia_O{};  ///< subtree spatial inertia
-  std::array<Matrix6, kNumBodies> composite_coriolis_O{}; ///< subtree B matrices (coriolis.hpp)
+  std::array<OriginInertia, kNumBodies> composite_inertia_O{};  ///< subtree spatial inertia
+  /// Subtree sums of the Coriolis factor B_i = [[0, P_i], [0, Q_i]] (coriolis.hpp).
+  std::array<Matrix3, kNumBodies> composite_coriolis_P{};
+  std::array<Matrix3, kNumBodies> composite_coriolis_Q{};
   MatrixRC<kNv, kNv> mass_matrix = MatrixRC<kNv, kNv>::Zero();
   MatrixRC<kNv, kNv> coriolis_matrix = MatrixRC<kNv, kNv>::Zero();  ///< Christoffel-consistent
   VectorN<kNv> gravity = VectorN<kNv>::Zero();

@@ -19,7 +19,8 @@ Status computeGravity(const Model<NJ, NF>& model, Data<NJ, NF>& data) {
     const auto kb = static_cast<std::size_t>(k);
     data.gravity[6 + k - 1] = data.motion_subspace_O[kb].dot(data.composite_inertia_O[kb] * a0);
   }
-  data.gravity.template head<6>().noalias() = data.base_motion_subspace_O.transpose() * (data.composite_inertia_O[0] * a0);
+  const Vector6 base_force = data.composite_inertia_O[0] * a0;
+  data.gravity.template head<6>().noalias() = data.base_motion_subspace_O.transpose() * base_force;
   return Status::kOk;
 }
 

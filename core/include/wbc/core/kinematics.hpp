@@ -5,6 +5,26 @@
 
 namespace wbc {
 
+namespace detail {
+
+/// R <- R * Rot(axis, q); for a coordinate axis only two columns change.
+inline void rotateAboutJointAxis(Matrix3& R, AxisKind kind, const Vector3& axis, double q) {
+  const double c = std::cos(q), s = std::sin(q);
+  auto turn = [&](int a, int b) {  // columns a, b <- (c a + s b, -s a + c b)
+    const Vector3 ca = R.col(a), cb = R.col(b);
+    R.col(a) = c * ca + s * cb;
+    R.col(b) = c * cb - s * ca;
+  };
+  switch (kind) {
+    case AxisKind::kX: turn(1, 2); break;
+    case AxisKind::kY: turn(2, 0); break;
+    case AxisKind::kZ: turn(0, 1); break;
+    case AxisKind::kGeneral: R = R * rotationAboutAxis(axis, q); break;
+  }
+}
+
+}  // namespace detail
+
 /// Fills data's kinematic section from the state. Returns kNonFiniteInput /
 /// kInvalidQuaternion (and leaves data untouched, kinematics_valid = false) on bad input.
 template <int NJ, int NF>
@@ -27,10 +47,11 @@ Status forwardKinematics(const Model<NJ, NF>& model, Data<NJ, NF>& data, const R
     const auto p = static_cast<std::size_t>(model.parent[b]);
     const double q = state.joint_position_rad[i - 1];
     const double qd = state.joint_velocity_rad_s[i - 1];
-    Pose X_parent_body = model.X_parent_joint[b];
-    X_parent_body.rotation = X_parent_body.rotation * rotationAboutAxis(model.joint_axis[b], q);
-    data.X_world_body[b] = data.X_world_body[p] * X_parent_body;
-    const Vector3 axis = data.X_world_body[b].rotation * model.joint_axis[b];
+    // X_world_body = X_world_parent * X_parent_joint * Rot(axis, q)
+    Pose& X = data.X_world_body[b];
+    X = data.X_world_body[p] * model.X_parent_joint[b];
+    detail::rotateAboutJointAxis(X.rotation, model.joint_axis_kind[b], model.joint_axis[b], q);
+    const Vector3 axis = X.rotation * model.joint_axis[b];
     data.joint_axis_W[b] = axis;
     data.angular_velocity_W[b] = data.angular_velocity_W[p] + qd * axis;
     data.origin_velocity_W[b] =

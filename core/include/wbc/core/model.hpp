@@ -17,6 +17,10 @@ struct Name {
   char text[kCapacity] = {};
 };
 
+/// A joint axis along +x, +y or +z of the joint frame lets FK rotate two columns instead of
+/// multiplying by a general rotation.
+enum class AxisKind : std::uint8_t { kX, kY, kZ, kGeneral };
+
 struct JointLimits {
   double position_min_rad = 0.0;
   double position_max_rad = 0.0;
@@ -49,6 +53,7 @@ struct Model {
   std::array<int, kNumBodies> depth{};        ///< number of joints between the base and the body
   std::array<Pose, kNumBodies> X_parent_joint{};  ///< joint frame in the parent body frame (q = 0)
   std::array<Vector3, kNumBodies> joint_axis{};   ///< unit axis in the body frame (bodies >= 1)
+  std::array<AxisKind, kNumBodies> joint_axis_kind{};  ///< fast path for +x, +y, +z axes
   std::array<BodyInertia, kNumBodies> inertia{};  ///< lumped mass properties in the body frame
   std::array<Name, kNumBodies> body_names{};      ///< URDF link that defines each body frame
   std::array<Name, NJ> joint_names{};

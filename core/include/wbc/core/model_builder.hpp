@@ -123,6 +123,11 @@ ModelBuildResult buildModel(const RobotDescription& description, const UrdfView&
     model.depth[b] = model.depth[static_cast<std::size_t>(parent_body)] + 1;
     model.X_parent_joint[b] = detail::linkInBody(urdf, tables, parent_link) * detail::poseFromOrigin(joint.origin);
     model.joint_axis[b] = tables.joint_axis[j];
+    const Vector3& axis = model.joint_axis[b];
+    model.joint_axis_kind[b] = axis == Vector3::UnitX()   ? AxisKind::kX
+                               : axis == Vector3::UnitY() ? AxisKind::kY
+                               : axis == Vector3::UnitZ() ? AxisKind::kZ
+                                                          : AxisKind::kGeneral;
     detail::copyName(joint.name, model.joint_names[static_cast<std::size_t>(k)]);
     detail::copyName(urdf.links[child_link].name, model.body_names[b]);
     JointLimits& lim = model.limits[static_cast<std::size_t>(k)];

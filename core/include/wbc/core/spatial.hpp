@@ -84,6 +84,62 @@ struct BodyInertia {
   }
 };
 
+/// A spatial inertia at the world origin in compact form (linear in its fields, so subtree
+/// sums are plain sums): mass m, first moment m c, rotational inertia about the origin
+/// J_O = I_c - m [c]x[c]x. As a 6x6 matrix (linear first): [[m I, -[m c]x], [[m c]x, J_O]].
+struct OriginInertia {
+  double mass_kg = 0.0;
+  Vector3 first_moment = Vector3::Zero();  ///< kg m
+  Matrix3 inertia_O = Matrix3::Zero();     ///< kg m^2
+
+  static OriginInertia fromBody(const BodyInertia& in_W) {
+    OriginInertia out;
+    out.mass_kg = in_W.mass_kg;
+    out.first_moment = in_W.mass_kg * in_W.com;
+    const Matrix3 c = skew(in_W.com);
+    out.inertia_O.noalias() = in_W.inertia_com - in_W.mass_kg * (c * c);
+    return out;
+  }
+  OriginInertia& operator+=(const OriginInertia& o) {
+    mass_kg += o.mass_kg;
+    first_moment += o.first_moment;
+    inertia_O += o.inertia_O;
+    return *this;
+  }
+  /// I x for a motion vector x = (x_v, x_w).
+  Vector6 operator*(const Vector6& x) const {
+    Vector6 out;
+    const Vector3 xv = x.head<3>(), xw = x.tail<3>();
+    out.head<3>() = mass_kg * xv - first_moment.cross(xw);
+    out.tail<3>() = first_moment.cross(xv) + inertia_O * xw;
+    return out;
+  }
+  Matrix6 matrix() const {
+    Matrix6 out;
+    const Matrix3 h = skew(first_moment);
+    out.topLeftCorner<3, 3>() = mass_kg * Matrix3::Identity();
+    out.topRightCorner<3, 3>() = -h;
+    out.bottomLeftCorner<3, 3>() = h;
+    out.bottomRightCorner<3, 3>() = inertia_O;
+    return out;
+  }
+};
+
+/// S_b^T x for the base motion subspace S_b = [[I, [p_b]x], [0, I]] (v_b = (xdot_b, w_b)).
+inline Vector6 baseSubspaceTransposeTimes(const Vector3& p_b, const Vector6& x) {
+  Vector6 out;
+  out.head<3>() = x.head<3>();
+  out.tail<3>() = x.tail<3>() + x.head<3>().cross(p_b);
+  return out;
+}
+/// dS_b^T x for dS_b = [[0, [xdot_b]x], [0, 0]].
+inline Vector6 baseSubspaceDotTransposeTimes(const Vector3& xdot_b, const Vector6& x) {
+  Vector6 out;
+  out.head<3>().setZero();
+  out.tail<3>() = x.head<3>().cross(xdot_b);
+  return out;
+}
+
 /// Motion cross-product matrix V x (linear first): [[w x, v x], [0, w x]].
 inline Matrix6 motionCross(const Vector6& twist) {
   Matrix6 out = Matrix6::Zero();
