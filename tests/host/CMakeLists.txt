@@ -24,3 +24,8 @@ if(TARGET wbc_simbody_robot)
   set_tests_properties(test_simbody_crosscheck PROPERTIES LABELS "host;simbody")
 endif()
 # ---- END test_simbody_crosscheck ---------------------------------------------------------
+
+# urdfdom's parser leaks a little (inside liburdfdom_model); keep LeakSanitizer on for our code.
+get_property(wbc_host_tests DIRECTORY PROPERTY TESTS)
+set_tests_properties(${wbc_host_tests} PROPERTIES
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")

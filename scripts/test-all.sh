@@ -1,0 +1,107 @@
+#!/usr/bin/env bash
+# README "command 2": installs the dependencies, then builds and tests every target.
+#
+#   bash scripts/test-all.sh
+#
+# Stages (each printed with a banner and its time; a failed stage does not stop the others):
+#   install-deps   scripts/install-deps.sh (Debian packages; a no-op when all are present)
+#   host-debug     configure + build + ctest, ASan + UBSan
+#   host-release   configure + build + ctest, -O2 -DNDEBUG
+#   aarch64-linux  configure + build + ctest, the tests run under qemu-aarch64 (qemu-user)
+#   armhf-linux    configure + build + ctest, the tests run under qemu-arm (qemu-user)
+#   cortex-m7      configure + build (the POST_BUILD symbol check fails the build if an image
+#                  links a real allocator or exception machinery) + ctest under qemu-system-arm
+#
+# Environment: WBC_FRESH=1 reconfigures every preset from scratch (cmake --fresh);
+#              WBC_STAGES="cortex-m7 armhf-linux" runs only the named stages (for local use).
+# Exit status: 0 only if every stage passed. The last line is "N passed, N failed" (stages).
+set -uo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+JOBS=2  # the machines have 2 cores
+
+# ---- stage table: one line per stage, "name  command..." (a later stage is one more line) --
+STAGES=(
+  "install-deps   bash scripts/install-deps.sh"
+  "host-debug     preset_stage host-debug"
+  "host-release   preset_stage host-release"
+  "aarch64-linux  preset_stage aarch64-linux"
+  "armhf-linux    preset_stage armhf-linux"
+  "cortex-m7      preset_stage cortex-m7"
+)
+
+# ---- helpers ---------------------------------------------------------------------------------
+now() { date +%s; }
+fmt_secs() { printf '%dm%02ds' $(($1 / 60)) $(($1 % 60)); }
+
+step() { # step LABEL COMMAND...: one timed sub-step of a stage
+  local label=$1
+  shift
+  local t0
+  t0=$(now)
+  echo "---- ${CURRENT_STAGE}: ${label}: $*"
+  "$@"
+  local rc=$?
+  echo "---- ${CURRENT_STAGE}: ${label}: $([ $rc -eq 0 ] && echo ok || echo "FAILED (exit $rc)") in $(fmt_secs $(($(now) - t0)))"
+  return $rc
+}
+
+preset_stage() { # configure + build + test one CMake preset
+  local preset=$1
+  local fresh=()
+  [ "${WBC_FRESH:-0}" = 1 ] && fresh=(--fresh)
+  step configure cmake --preset "$preset" "${fresh[@]}" || return 1
+  step build cmake --build --preset "$preset" -j"$JOBS" || return 1
+  step test ctest --preset "$preset" --output-on-failure || return 1
+}
+
+# ---- run -------------------------------------------------------------------------------------
+results=()
+passed=0
+failed=0
+total_t0=$(now)
+n=${#STAGES[@]}
+i=0
+if [ -n "${WBC_STAGES:-}" ]; then
+  selected=()
+  for entry in "${STAGES[@]}"; do
+    read -r name _ <<<"$entry"
+    case " $WBC_STAGES " in *" $name "*) selected+=("$entry") ;; esac
+  done
+  STAGES=("${selected[@]}")
+  n=${#STAGES[@]}
+fi
+for entry in "${STAGES[@]}"; do
+  i=$((i + 1))
+  read -r name cmd <<<"$entry"
+  CURRENT_STAGE=$name
+  echo
+  echo "=================================================================================="
+  echo "==== [$i/$n] $name: $cmd"
+  echo "=================================================================================="
+  t0=$(now)
+  # shellcheck disable=SC2086  # cmd is a word list from the table above
+  ( eval "$cmd" )
+  rc=$?
+  dt=$(($(now) - t0))
+  if [ $rc -eq 0 ]; then
+    passed=$((passed + 1))
+    verdict=PASS
+  else
+    failed=$((failed + 1))
+    verdict=FAIL
+  fi
+  line=$(printf '%-5s %-15s %8s' "$verdict" "$name" "$(fmt_secs $dt)")
+  [ $rc -eq 0 ] || line="$line  (exit $rc)"
+  results+=("$line")
+  echo "==== [$i/$n] $name: $verdict in $(fmt_secs $dt)"
+done
+
+echo
+echo "=================================================================================="
+echo "==== summary ($(fmt_secs $(($(now) - total_t0))) in all)"
+for line in "${results[@]}"; do
+  echo "  $line"
+done
+echo "$passed passed, $failed failed"
+[ $failed -eq 0 ]
