@@ -16,7 +16,7 @@ banner() {
 banner "install dependencies (Debian packages)"
 bash scripts/install-deps.sh
 
-banner "configure + build host-release (-O2 -DNDEBUG)"
+banner "configure + build host-release (-O3 -DNDEBUG)"
 cmake --preset host-release
 cmake --build --preset host-release -j2
 

@@ -6,7 +6,7 @@
 # Stages (each printed with a banner and its time; a failed stage does not stop the others):
 #   install-deps   scripts/install-deps.sh (Debian packages; a no-op when all are present)
 #   host-debug     configure + build + ctest, ASan + UBSan
-#   host-release   configure + build + ctest, -O2 -DNDEBUG
+#   host-release   configure + build + ctest, -O3 -DNDEBUG
 #   aarch64-linux  configure + build + ctest, the tests run under qemu-aarch64 (qemu-user)
 #   armhf-linux    configure + build + ctest, the tests run under qemu-arm (qemu-user)
 #   cortex-m7      configure + build (the POST_BUILD symbol check fails the build if an image

@@ -29,6 +29,17 @@ void multiplyComTransformRight(Mat& X, const Matrix3& R, const MatrixRC<3, NJ>& 
   for (int j = 0; j < NJ; ++j) X.col(6 + j) -= J(0, j) * x0 + J(1, j) * x1 + J(2, j) * x2;
 }
 
+/// X <- T^T X (in place), also column by column (J_t = J^T, stored so its columns are contiguous):
+/// rows 3..5 += R^T X_0:3, rows 6.. -= J^T X_0:3.
+template <int NJ, typename Mat>
+void multiplyComTransformTransposedLeft(Mat& X, const Matrix3& R, const MatrixRC<NJ, 3>& J_t) {
+  for (int c = 0; c < X.cols(); ++c) {
+    const Vector3 top = X.col(c).template head<3>();
+    X.col(c).template segment<3>(3).noalias() += R.transpose() * top;
+    X.col(c).template tail<NJ>().noalias() -= J_t * top;
+  }
+}
+
 }  // namespace detail
 
 template <int NJ, int NF>
@@ -52,24 +63,21 @@ Status computeComFrameDynamics(const Model<NJ, NF>& model, Data<NJ, NF>& data, F
   const MatrixRC<3, NJ> J = data.com_jacobian.template rightCols<NJ>();
   const MatrixRC<3, NJ> J_dot = data.com_jacobian_dot.template rightCols<NJ>();
 
-  // Column operations vectorise on column-major storage, row operations do not: every
-  // T^T X is done as (X^T T)^T.
-  auto& Mc = data.mass_matrix_com;  // T^T M T = (M T)^T T, M symmetric
-  MatrixRC<6 + NJ, 6 + NJ> Y = data.mass_matrix;
-  detail::multiplyComTransformRight<NJ>(Y, R, J);
-  Mc = Y.transpose();
+  // Only column operations (they vectorise on column-major storage).
+  const MatrixRC<NJ, 3> J_t = J.transpose();
+  auto& Mc = data.mass_matrix_com;  // T^T M T
+  Mc = data.mass_matrix;
   detail::multiplyComTransformRight<NJ>(Mc, R, J);
+  detail::multiplyComTransformTransposedLeft<NJ>(Mc, R, J_t);
 
   // C_c = T^T (C T + M dT/dt), with dT/dt = [[A_dot, B_dot], [0, 0]]: M dT = [0, M_:3 R_dot, -M_:3 J_dot].
-  Y = data.coriolis_matrix;
-  detail::multiplyComTransformRight<NJ>(Y, R, J);
-  const auto m0 = data.mass_matrix.col(0), m1 = data.mass_matrix.col(1), m2 = data.mass_matrix.col(2);
-  for (int j = 0; j < 3; ++j) Y.col(3 + j) += R_dot(0, j) * m0 + R_dot(1, j) * m1 + R_dot(2, j) * m2;
-  for (int j = 0; j < NJ; ++j) Y.col(6 + j) -= J_dot(0, j) * m0 + J_dot(1, j) * m1 + J_dot(2, j) * m2;
   auto& Cc = data.coriolis_matrix_com;
-  Cc = Y.transpose();
+  Cc = data.coriolis_matrix;
   detail::multiplyComTransformRight<NJ>(Cc, R, J);
-  Cc.transposeInPlace();
+  const auto m0 = data.mass_matrix.col(0), m1 = data.mass_matrix.col(1), m2 = data.mass_matrix.col(2);
+  for (int j = 0; j < 3; ++j) Cc.col(3 + j) += R_dot(0, j) * m0 + R_dot(1, j) * m1 + R_dot(2, j) * m2;
+  for (int j = 0; j < NJ; ++j) Cc.col(6 + j) -= J_dot(0, j) * m0 + J_dot(1, j) * m1 + J_dot(2, j) * m2;
+  detail::multiplyComTransformTransposedLeft<NJ>(Cc, R, J_t);
 
   data.gravity_com.template head<6>().noalias() = A.transpose() * data.gravity.template head<6>();
   data.gravity_com.template tail<NJ>() = data.gravity.template tail<NJ>();
