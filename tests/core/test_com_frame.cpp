@@ -97,3 +97,23 @@ TEST_CASE("GIVEN random states THEN eq. (2) v_i = Ad_i v_c + J_i qdot, with its 
     }
   }
 }
+
+TEST_CASE("GIVEN random states THEN M_c and C_c equal the dense products T_c^T M T_c and T_c^T (C T_c + M dT_c)") {
+  // The core computes them in closed form / column by column; this is the plain definition.
+  std::mt19937 rng(16);
+  static tl::Data data;
+  for (int i = 0; i < kSamples; ++i) {
+    REQUIRE(computeAllTerms(toroModel(), data, randomState(rng)) == Status::kOk);
+    MatrixVV T = MatrixVV::Identity(), T_dot = MatrixVV::Zero();
+    T.topLeftCorner<6, 6>() = data.com_transform_A;
+    T.topRightCorner<6, tl::kNumJoints>() = data.com_transform_B;
+    T_dot.topLeftCorner<6, 6>() = data.com_transform_A_dot;
+    T_dot.topRightCorner<6, tl::kNumJoints>() = data.com_transform_B_dot;
+    const MatrixVV Mc = T.transpose() * data.mass_matrix * T;
+    const MatrixVV Cc = T.transpose() * (data.coriolis_matrix * T + data.mass_matrix * T_dot);
+    CHECK(relativeError(data.mass_matrix_com, Mc) < 1e-12);
+    CHECK(relativeError(data.coriolis_matrix_com, Cc) < 1e-12);
+    // The identity the closed form uses: the base-linear rows of M are the linear momentum m J_com.
+    CHECK(relativeError(MatrixRC<3, kNv>(data.mass_matrix.topRows<3>()), MatrixRC<3, kNv>(data.mass_kg * data.com_jacobian)) < 1e-12);
+  }
+}

@@ -35,8 +35,9 @@ template <int NJ, typename Mat>
 void multiplyComTransformTransposedLeft(Mat& X, const Matrix3& R, const MatrixRC<NJ, 3>& J_t) {
   for (int c = 0; c < X.cols(); ++c) {
     const Vector3 top = X.col(c).template head<3>();
-    X.col(c).template segment<3>(3).noalias() += R.transpose() * top;
-    X.col(c).template tail<NJ>().noalias() -= J_t * top;
+    X.col(c).template segment<3>(3) += top(0) * R.row(0).transpose() + top(1) * R.row(1).transpose() +
+                                       top(2) * R.row(2).transpose();
+    X.col(c).template tail<NJ>() -= top(0) * J_t.col(0) + top(1) * J_t.col(1) + top(2) * J_t.col(2);
   }
 }
 
@@ -63,13 +64,33 @@ Status computeComFrameDynamics(const Model<NJ, NF>& model, Data<NJ, NF>& data, F
   const MatrixRC<3, NJ> J = data.com_jacobian.template rightCols<NJ>();
   const MatrixRC<3, NJ> J_dot = data.com_jacobian_dot.template rightCols<NJ>();
 
-  // Only column operations (they vectorise on column-major storage).
+  // M_c = T^T M T in closed form. The base-linear rows of M are the linear momentum,
+  // M_b,lin = [m I, -m [x_c - x_b]x, m J] (CRBA gives them exactly so), hence
+  //   M_c = [[m I, 0, 0], [0, (A^T M_bb A)_ww, M_wq - M_wl J], [0, sym, M_qq - m J^T J]],
+  // with w the angular and l the linear base rows: one rank-3 update instead of two passes.
+  const double m = data.mass_kg;
+  const auto& M = data.mass_matrix;
+  auto& Mc = data.mass_matrix_com;
+  Matrix6 Mbb_A = M.template topLeftCorner<6, 6>() * A;
+  Mc.template topLeftCorner<6, 6>().noalias() = A.transpose() * Mbb_A;
+  Mc.template topLeftCorner<3, 3>() = m * Matrix3::Identity();
+  Mc.template block<3, 3>(0, 3).setZero();
+  Mc.template block<3, 3>(3, 0).setZero();
+  Mc.template block<3, NJ>(0, 6).setZero();
+  Mc.template block<NJ, 3>(6, 0).setZero();
+  MatrixRC<3, NJ> Mwq = M.template block<3, NJ>(3, 6);
+  Mwq.noalias() -= M.template block<3, 3>(3, 0).lazyProduct(J);
+  Mc.template block<3, NJ>(3, 6) = Mwq;
+  Mc.template block<NJ, 3>(6, 3) = Mwq.transpose();
   const MatrixRC<NJ, 3> J_t = J.transpose();
-  auto& Mc = data.mass_matrix_com;  // T^T M T
-  Mc = data.mass_matrix;
-  detail::multiplyComTransformRight<NJ>(Mc, R, J);
-  detail::multiplyComTransformTransposedLeft<NJ>(Mc, R, J_t);
+  const MatrixRC<NJ, 3> mJ_t = m * J_t;
+  for (int j = 0; j < NJ; ++j)
+    Mc.col(6 + j).template tail<NJ>() = M.col(6 + j).template tail<NJ>() -
+                                        (J(0, j) * mJ_t.col(0) + J(1, j) * mJ_t.col(1) + J(2, j) * mJ_t.col(2));
+  const Matrix3 Mww = Mc.template block<3, 3>(3, 3);
+  Mc.template block<3, 3>(3, 3) = 0.5 * (Mww + Mww.transpose());
 
+  // Only column operations (they vectorise on column-major storage).
   // C_c = T^T (C T + M dT/dt), with dT/dt = [[A_dot, B_dot], [0, 0]]: M dT = [0, M_:3 R_dot, -M_:3 J_dot].
   auto& Cc = data.coriolis_matrix_com;
   Cc = data.coriolis_matrix;
