@@ -50,10 +50,15 @@ if(WBC_BAREMETAL)
 endif()
 
 add_subdirectory(tests/core)
+add_subdirectory(hal)             # HAL interfaces + Linux RT loop (Linux targets only)
+add_subdirectory(drivers)         # CAN FD joint protocol, SocketCAN driver, joint emulator
+add_subdirectory(tests/hal)
+add_subdirectory(tests/drivers)   # unit tests everywhere; the vcan-labelled ones need vcan
 if(NOT CMAKE_CROSSCOMPILING)
   add_subdirectory(tools)
   add_subdirectory(host-sim)
   add_subdirectory(tests/host)
+  add_subdirectory(fuzz)          # corpus replay test (gcc); the libFuzzer build is fuzz/ stand-alone
   if(WBC_BUILD_BENCHMARKS)
     add_subdirectory(bench)
   endif()

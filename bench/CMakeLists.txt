@@ -4,3 +4,16 @@ add_executable(wbc_bench_dynamics bench_dynamics.cpp)
 target_link_libraries(wbc_bench_dynamics PRIVATE wbc_core benchmark::benchmark)
 add_executable(wbc_callgrind_dynamics callgrind_dynamics.cpp)
 target_link_libraries(wbc_callgrind_dynamics PRIVATE wbc_core)
+
+# ---- BEGIN bench_qp (owner: wrench-distribution QP) ------------------------------------------
+# The fixed-size active-set QP on the two-foot contact-wrench problem, cold and warm-started.
+add_executable(bench_qp bench_qp.cpp)
+target_link_libraries(bench_qp PRIVATE wbc_core benchmark::benchmark)
+# ---- END bench_qp ------------------------------------------------------------------------------
+
+# ---- BEGIN bench_drivers (owner: SocketCAN drivers) -------------------------------------------
+# Codec, protocol engine and full driver read+write cycle (the latter on vcan: run it through
+# scripts/vcan-run.sh). Figures and commands: docs/drivers.md.
+add_executable(wbc_bench_drivers bench_drivers.cpp)
+target_link_libraries(wbc_bench_drivers PRIVATE wbc_drivers benchmark::benchmark)
+# ---- END bench_drivers -------------------------------------------------------------------------

@@ -16,7 +16,7 @@ PACKAGES=(
   gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib libnewlib-arm-none-eabi binutils-arm-none-eabi
   qemu-system-arm
   # SocketCAN tests: can-utils, and a small VM where the kernel has no vcan
-  can-utils iproute2 busybox-static xz-utils cpio
+  can-utils iproute2 busybox-static xz-utils cpio strace
   # fuzzing, memory checks, plots
   clang valgrind python3-matplotlib
 )

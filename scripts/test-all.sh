@@ -28,6 +28,8 @@ STAGES=(
   "aarch64-linux  preset_stage aarch64-linux"
   "armhf-linux    preset_stage armhf-linux"
   "cortex-m7      preset_stage cortex-m7"
+  "vcan           vcan_stage"
+  "fuzz           bash scripts/fuzz-run.sh --time 20"
 )
 
 # ---- helpers ---------------------------------------------------------------------------------
@@ -53,6 +55,12 @@ preset_stage() { # configure + build + test one CMake preset
   step configure cmake --preset "$preset" "${fresh[@]}" || return 1
   step build cmake --build --preset "$preset" -j"$JOBS" || return 1
   step test ctest --preset "$preset" --output-on-failure || return 1
+}
+
+vcan_stage() { # the SocketCAN tests (ctest -L vcan) via scripts/vcan-run.sh: native vcan where the
+  # kernel has it, else a small qemu VM; on the host-release build (configured here if missing)
+  [ -f build/host-release/CMakeCache.txt ] || step configure cmake --preset host-release || return 1
+  step vcan bash scripts/vcan-run.sh --build-dir build/host-release
 }
 
 # ---- run -------------------------------------------------------------------------------------

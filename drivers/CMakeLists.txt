@@ -1,0 +1,28 @@
+# wbc_drivers: the CAN FD joint protocol (pure codec, E2E checks, the controller-side engine),
+# the SocketCAN transport, the joint driver (hal::JointBus over several buses) and the joint
+# emulator. Linux only (the board is ARM Linux). Real-time code: the core's flags.
+include(${CMAKE_CURRENT_SOURCE_DIR}/protocol_sources.cmake)
+
+# The pure part (no sockets): also compiled into the fuzz targets (fuzz/).
+add_library(wbc_can_protocol STATIC ${WBC_CAN_PROTOCOL_SOURCES})
+target_include_directories(wbc_can_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                                   ${PROJECT_SOURCE_DIR}/hal/include)
+target_link_libraries(wbc_can_protocol PUBLIC wbc_core)
+target_compile_options(wbc_can_protocol PRIVATE ${WBC_CORE_FLAGS})
+
+add_library(wbc_drivers STATIC
+  src/socketcan.cpp
+  src/joint_emulator.cpp)
+target_include_directories(wbc_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(wbc_drivers PUBLIC wbc_can_protocol wbc_hal)
+target_compile_options(wbc_drivers PRIVATE ${WBC_CORE_FLAGS})
+
+# Executables: the board loop and the stand-alone joint emulator (host tools: exceptions off
+# as well, they share the real-time code paths).
+add_executable(wbc_board apps/wbc_board.cpp)
+target_link_libraries(wbc_board PRIVATE wbc_drivers wbc_hal wbc_core)
+target_compile_options(wbc_board PRIVATE ${WBC_CORE_FLAGS})
+
+add_executable(wbc_joint_emulator apps/wbc_joint_emulator.cpp)
+target_link_libraries(wbc_joint_emulator PRIVATE wbc_drivers)
+target_compile_options(wbc_joint_emulator PRIVATE ${WBC_CORE_FLAGS})

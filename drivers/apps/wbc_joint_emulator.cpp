@@ -1,0 +1,101 @@
+// wbc_joint_emulator: the emulated joints of the TORO-like robot on SocketCAN (vcan or real
+// CAN), free-running, answering the joint protocol. Prints its counters as key=value at exit.
+//
+//   wbc_joint_emulator [--ifaces a,b,c,d] [--nodes 6,6,7,6] [--duration-s S] [--period-us 1000]
+//
+// --period-us is the joints' control tick (their watchdog counts ticks); keep it equal to the
+// board's loop period.
+//
+// Runs until SIGINT/SIGTERM or for S seconds. Exit status: 0 ok, 1 cannot open, 2 bad arguments.
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <thread>
+
+#include "app_args.hpp"
+#include "wbc/drivers/joint_emulator.hpp"
+#include "wbc/hal/clock.hpp"
+
+namespace {
+std::atomic<bool> g_stop{false};
+extern "C" void onSignal(int) { g_stop.store(true); }
+}  // namespace
+
+int main(int argc, char** argv) {
+  char ifaces[8][16] = {};
+  int num = wbc::apps::defaultInterfaces(ifaces, 8);
+  int nodes[8] = {6, 6, 7, 6, 6, 6, 6, 6};
+  double duration_s = 0.0;
+  std::uint64_t period_ns = 1'000'000;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (std::strcmp(argv[i], "--ifaces") == 0) {
+      num = wbc::apps::splitList(argv[i + 1], ifaces, 8);
+    } else if (std::strcmp(argv[i], "--nodes") == 0) {
+      char list[8][16] = {};
+      const int k = wbc::apps::splitList(argv[i + 1], list, 8);
+      for (int b = 0; b < k; ++b) {
+        long n = 0;
+        if (!wbc::apps::parseLong(list[b], n) || n < 1 || n > 8) return 2;
+        nodes[b] = static_cast<int>(n);
+      }
+    } else if (std::strcmp(argv[i], "--duration-s") == 0) {
+      if (!wbc::apps::parseDouble(argv[i + 1], duration_s) || duration_s < 0.0) return 2;
+    } else if (std::strcmp(argv[i], "--period-us") == 0) {
+      long us = 0;
+      if (!wbc::apps::parseLong(argv[i + 1], us) || us < 100 || us > 100000) return 2;
+      period_ns = static_cast<std::uint64_t>(us) * 1000u;
+    } else {
+      std::fprintf(stderr, "usage: wbc_joint_emulator [--ifaces a,b,...] [--nodes 6,6,7,6] [--duration-s S] [--period-us US]\n");
+      return 2;
+    }
+  }
+  if ((argc - 1) % 2 != 0 || num < 1) {
+    std::fprintf(stderr, "usage: wbc_joint_emulator [--ifaces a,b,...] [--nodes 6,6,7,6] [--duration-s S] [--period-us US]\n");
+    return 2;
+  }
+  wbc::drivers::JointEmulatorConfig cfg;
+  cfg.num_buses = num;
+  cfg.period_ns = period_ns;
+  cfg.max_command_age_ns = period_ns + period_ns / 2;
+  for (int b = 0; b < num; ++b) {
+    std::memcpy(cfg.interfaces[static_cast<std::size_t>(b)], ifaces[b], 16);
+    cfg.nodes_per_bus[static_cast<std::size_t>(b)] = nodes[b];
+  }
+  static wbc::drivers::JointEmulator emulator;
+  wbc::hal::MonotonicClock clock;
+  const wbc::hal::HalStatus s = emulator.open(cfg, clock.nowNs());
+  if (s != wbc::hal::HalStatus::kOk) {
+    std::fprintf(stderr, "wbc_joint_emulator: %s\n", wbc::hal::describe(s));
+    return 1;
+  }
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  std::thread timer;
+  if (duration_s > 0.0) {
+    const std::uint64_t end = clock.nowNs() + static_cast<std::uint64_t>(duration_s * 1e9);
+    timer = std::thread([end] {
+      wbc::hal::MonotonicClock c;
+      while (!g_stop.load() && c.nowNs() < end) c.sleepUntilNs(c.nowNs() + 10'000'000u);
+      g_stop.store(true);
+    });
+  }
+  std::printf("emulator: %d buses, ready\n", num);
+  std::fflush(stdout);
+  emulator.run(g_stop);
+  if (timer.joinable()) timer.join();
+  const auto c = emulator.totalCounters();
+  std::uint64_t drops = 0;
+  for (int b = 0; b < num; ++b) drops += emulator.transport(b).kernelDrops();
+  std::printf("commands_received=%llu\ncommands_accepted=%llu\ncrc_errors=%llu\nmalformed=%llu\nrepeated=%llu\n"
+              "reordered=%llu\ntoo_old=%llu\nlost=%llu\nstale=%llu\nstates_sent=%llu\nsend_failed=%llu\nlatch_events=%llu\n"
+              "socket_drops=%llu\n",
+              static_cast<unsigned long long>(c.commands_received), static_cast<unsigned long long>(c.commands_accepted),
+              static_cast<unsigned long long>(c.crc_errors), static_cast<unsigned long long>(c.malformed),
+              static_cast<unsigned long long>(c.repeated), static_cast<unsigned long long>(c.reordered),
+              static_cast<unsigned long long>(c.too_old), static_cast<unsigned long long>(c.lost),
+              static_cast<unsigned long long>(c.stale), static_cast<unsigned long long>(c.states_sent),
+              static_cast<unsigned long long>(c.send_failed), static_cast<unsigned long long>(emulator.totalLatchEvents()),
+              static_cast<unsigned long long>(drops));
+  std::fflush(stdout);
+  return 0;
+}

@@ -1,0 +1,220 @@
+#pragma once
+/// The controller side of the joint protocol over several CAN FD buses, without any I/O: it
+/// takes received frames in and gives frames to send out, and keeps per-joint health, the
+/// per-bus error state machine, safe mode and the counters. The SocketCAN joint driver wraps
+/// it around sockets; tests and the fuzzer drive it directly. Fixed-size; after configure()
+/// nothing allocates.
+///
+/// Cycle: frames arrive through onFrame() at any time; finishRead() closes the measurement
+/// side of a cycle (health, hold/stale, bus state timers); buildCommands() and noteSent()
+/// form the command side. A state frame counts as fresh only when it echoes the counter of the
+/// last command sent on its bus.
+#include <array>
+#include <cstdint>
+
+#include "wbc/core/io_types.hpp"
+#include "wbc/drivers/can_frame.hpp"
+#include "wbc/drivers/e2e.hpp"
+#include "wbc/drivers/error_frames.hpp"
+#include "wbc/drivers/joint_protocol.hpp"
+#include "wbc/hal/hal_status.hpp"
+
+namespace wbc::drivers {
+
+inline constexpr int kMaxJoints = 32;
+inline constexpr int kInterfaceNameCapacity = 16;  ///< IFNAMSIZ, terminating zero included
+
+struct BusLayout {
+  char interface[kInterfaceNameCapacity] = {};  ///< e.g. "can0"
+  int num_nodes = 0;                            ///< 1..proto::kMaxNodesPerBus
+  /// Joint index (controller order) of node i + 1, i.e. of command slot i.
+  std::array<int, proto::kMaxNodesPerBus> joint_of_node{};
+};
+
+struct JointDriverConfig {
+  int num_buses = 0;
+  std::array<BusLayout, proto::kMaxBuses> buses{};
+  /// A joint whose frame is missing is reported kHeld (last value) for this many cycles, then
+  /// kStale. 0..10. On an error-passive bus the budget is 0: a missing frame is stale at once.
+  int hold_cycles = 2;
+  std::array<double, kMaxJoints> torque_limit_Nm{};  ///< |torque| sent is clamped to this; > 0
+  double max_damping_Nm_s_per_rad = 50.0;             ///< commanded damping is clamped to this
+  double safe_damping_Nm_s_per_rad = 2.0;             ///< damping sent in safe mode
+  bool safe_mode_on_stale = true;  ///< a stale (or, after the startup grace, missing) joint latches safe mode
+  int restart_holdoff_cycles = 100;     ///< bus-off: cycles before the driver asks for a restart
+  int max_bus_off_events = 3;           ///< per activation and bus; one more fails the bus
+  int recovery_timeout_cycles = 500;    ///< after a restart: no valid frame for this long fails the bus
+  int reenable_cycles = 20;             ///< how long clear-latch requests are sent after a re-enable
+};
+
+/// Counters per joint. They only ever grow (across activations too).
+struct JointCounters {
+  std::uint64_t frames_accepted = 0;  ///< CRC, layout and alive counter ok, fresh
+  std::uint64_t crc_errors = 0;       ///< corrupted
+  std::uint64_t wrong_source = 0;     ///< a valid frame of another node on this node's identifier
+  std::uint64_t malformed = 0;        ///< not FD, wrong length, reserved bits, bad mode
+  std::uint64_t repeated = 0;         ///< alive counter seen before
+  std::uint64_t reordered = 0;        ///< older counter arriving after a newer one
+  std::uint64_t too_old = 0;
+  std::uint64_t lost = 0;             ///< counters that never arrived
+  std::uint64_t delayed = 0;          ///< valid, in sequence, but answering an older command
+  std::uint64_t held_cycles = 0;
+  std::uint64_t stale_events = 0;     ///< transitions into kStale
+  std::uint64_t stale_cycles = 0;
+  std::uint64_t missing_cycles = 0;
+  std::uint64_t node_fault_events = 0;  ///< transitions into a node-reported fault
+};
+
+enum class BusState : std::uint8_t {
+  kActive = 0,
+  kErrorPassive = 1,  ///< degraded: still used, but no value is held on this bus
+  kBusOff = 2,        ///< no traffic; joints stale; safe mode; restart after the holdoff
+  kRecovering = 3,    ///< restart requested: commands go out, waiting for a valid frame
+  kFailed = 4,        ///< restart budget used up or recovery timed out: the driver must be reset
+};
+
+const char* describe(BusState s);
+
+/// Counters per bus. They only ever grow.
+struct BusCounters {
+  std::uint64_t rx_frames = 0;
+  std::uint64_t tx_frames = 0;
+  std::uint64_t tx_failed = 0;          ///< send refused (queue full, interface down)
+  std::uint64_t unknown_id = 0;         ///< state-block identifier of no node on this bus
+  std::uint64_t error_frames = 0;
+  std::uint64_t error_warning = 0;
+  std::uint64_t error_passive = 0;
+  std::uint64_t back_to_active = 0;
+  std::uint64_t bus_off = 0;
+  std::uint64_t restarted = 0;          ///< CAN_ERR_RESTARTED seen
+  std::uint64_t restarts_requested = 0;
+  std::uint64_t protocol_errors = 0;    ///< protocol violations, no-ack, tx timeouts, overflows, ...
+  std::uint64_t commands_sanitized = 0; ///< slots whose non-finite command was replaced by damping
+  std::uint64_t torque_clamped = 0;     ///< slots clamped to the torque or damping limit
+  std::uint64_t safe_mode_commands = 0; ///< command frames sent in safe mode
+  std::uint64_t socket_drops = 0;       ///< frames the kernel dropped from a full receive queue
+};
+
+/// The measurement of one joint as the engine holds it.
+struct JointReading {
+  double position_rad = 0.0;
+  double velocity_rad_s = 0.0;
+  double torque_Nm = 0.0;
+  float temperature_degC = 0.0f;
+  ChannelHealth health = ChannelHealth::kMissing;
+  std::uint16_t fault_code = 0;
+  JointMode node_mode = JointMode::kDisabled;  ///< mode the node reports it applies
+  std::uint64_t rx_stamp_ns = 0;               ///< kernel receive time of the value (CLOCK_REALTIME)
+};
+
+class JointBusEngine {
+ public:
+  /// Validates config for num_joints joints (each mapped to exactly one bus slot).
+  hal::HalStatus configure(const JointDriverConfig& config, int num_joints);
+  /// Resets the run-time state (not the counters). All joints kMissing, all buses kActive,
+  /// safe mode off, latch release requested for the first reenable_cycles cycles.
+  void activate();
+
+  /// One received frame of `bus` (data or error frame); rx_stamp_ns from the kernel.
+  void onFrame(int bus, const CanFrame& frame, std::uint64_t rx_stamp_ns);
+  /// The kernel's cumulative receive-queue drop count of bus's socket (SO_RXQ_OVFL).
+  void onSocketDrops(int bus, std::uint32_t total_dropped);
+  /// Closes the measurement side of a cycle: health of every joint, bus state timers.
+  void finishRead();
+
+  /// Builds this cycle's command frame for every bus that may send (send[b]). Inputs are in
+  /// joint order (num_joints entries). Non-finite values become damping, torque and damping
+  /// are clamped, safe mode overrides everything with damping. Returns kSafeMode when safe
+  /// mode overrode the command, else kOk.
+  hal::HalStatus buildCommands(const JointMode* mode, const double* torque_Nm, const double* damping_Nm_s_per_rad,
+                               std::array<CanFrame, proto::kMaxBuses>& frames, std::array<bool, proto::kMaxBuses>& send);
+  /// The transport's verdict on the frame buildCommands() gave for bus.
+  void noteSent(int bus, bool sent);
+
+  /// Asks to leave safe mode and release the nodes' watchdog latches. Refused (false) unless
+  /// every bus is active or error-passive and every joint delivered a fresh frame this cycle
+  /// (a node latched by its watchdog counts as fresh).
+  bool requestReenable();
+
+  /// True once for each restart the engine wants the transport to request (bus-off holdoff over).
+  bool takeRestartRequest(int bus);
+
+  bool safeMode() const { return safe_mode_; }
+  /// A bus failed for good; the owner should go to its error state.
+  bool fatal() const { return fatal_; }
+  int numJoints() const { return num_joints_; }
+  int numBuses() const { return config_.num_buses; }
+  const JointDriverConfig& config() const { return config_; }
+  const JointReading& reading(int joint) const { return joints_[static_cast<std::size_t>(joint)].reading; }
+  const JointCounters& jointCounters(int joint) const { return joints_[static_cast<std::size_t>(joint)].counters; }
+  const BusCounters& busCounters(int bus) const { return buses_[static_cast<std::size_t>(bus)].counters; }
+  BusState busState(int bus) const { return buses_[static_cast<std::size_t>(bus)].state; }
+  /// Counter of the last command frame sent on bus.
+  std::uint8_t lastCommandCounter(int bus) const { return buses_[static_cast<std::size_t>(bus)].last_sent_counter; }
+  std::uint64_t cycle() const { return cycle_; }
+  /// Sums over all joints / buses (for logs and tests).
+  JointCounters totalJointCounters() const;
+  BusCounters totalBusCounters() const;
+
+ private:
+  struct JointRuntime {
+    SequenceChecker sequence;
+    JointReading reading;
+    proto::StateFrameData fresh_frame;
+    std::uint64_t fresh_stamp_ns = 0;
+    bool fresh = false;
+    bool ever_received = false;
+    std::uint32_t cycles_since_fresh = 0;
+    int bus = 0;
+    int node = 0;
+    JointCounters counters;
+  };
+  struct BusRuntime {
+    BusState state = BusState::kActive;
+    std::uint8_t next_counter = 0;
+    std::uint8_t last_sent_counter = 0;
+    bool sent_since_activation = false;
+    std::uint32_t cycles_in_state = 0;
+    int bus_off_events = 0;
+    bool valid_since_restart = false;
+    bool restart_request = false;
+    std::uint32_t socket_drops_seen = 0;
+    BusCounters counters;
+  };
+
+  void onErrorFrame(BusRuntime& bus, const BusErrorEvents& e);
+  void setBusState(BusRuntime& bus, BusState s);
+  void onStateFrame(int bus, const CanFrame& frame, std::uint64_t rx_stamp_ns);
+
+  JointDriverConfig config_{};
+  int num_joints_ = 0;
+  bool configured_ = false;
+  std::array<JointRuntime, kMaxJoints> joints_{};
+  std::array<BusRuntime, proto::kMaxBuses> buses_{};
+  bool safe_mode_ = false;
+  bool fatal_ = false;
+  int reenable_cycles_left_ = 0;
+  std::uint64_t cycle_ = 0;
+};
+
+/// Copies the engine's readings into the core's measurement type (joint order).
+template <int NJ>
+void exportMeasurements(const JointBusEngine& engine, JointMeasurements<NJ>& out) {
+  for (int j = 0; j < NJ; ++j) {
+    const JointReading& r = engine.reading(j);
+    const auto k = static_cast<std::size_t>(j);
+    out.position_rad[j] = r.position_rad;
+    out.velocity_rad_s[j] = r.velocity_rad_s;
+    out.torque_Nm[j] = r.torque_Nm;
+    out.temperature_degC[k] = r.temperature_degC;
+    out.health[k] = r.health;
+    out.fault_code[k] = r.fault_code;
+  }
+}
+
+/// The default 4-bus layout of the TORO-like robot (wbc/robots/toro_like.hpp bus order):
+/// bus 0 left leg (joints 0-5), bus 1 right leg (6-11), bus 2 torso yaw and right arm (12-18),
+/// bus 3 left arm (19-24); node i + 1 is the i-th joint of its bus. interfaces[b] names bus b.
+JointDriverConfig toroLikeDriverConfig(const char* const interfaces[4]);
+
+}  // namespace wbc::drivers

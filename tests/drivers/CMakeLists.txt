@@ -1,0 +1,23 @@
+# Driver tests. Unit and fault-injection tests run everywhere (no CAN needed, also under
+# qemu-user on ARM). The vcan-labelled tests need SocketCAN: scripts/vcan-run.sh runs them on
+# native vcan or inside a small VM; elsewhere they exit 77 (skipped) unless WBC_VCAN_REQUIRED=1.
+function(wbc_add_driver_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE wbc_drivers)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/drivers/apps)
+  target_compile_options(${name} PRIVATE -Wall -Wextra -Werror)
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES LABELS drivers)
+endfunction()
+
+set(WBC_DOCTEST_MAIN ${PROJECT_SOURCE_DIR}/tests/core/doctest_main.cpp)
+wbc_add_driver_test(test_crc test_crc.cpp ${WBC_DOCTEST_MAIN})
+wbc_add_driver_test(test_joint_protocol test_joint_protocol.cpp ${WBC_DOCTEST_MAIN})
+wbc_add_driver_test(test_e2e test_e2e.cpp ${WBC_DOCTEST_MAIN})
+wbc_add_driver_test(test_error_frames test_error_frames.cpp ${WBC_DOCTEST_MAIN})
+wbc_add_driver_test(test_joint_emulator test_joint_emulator.cpp ${WBC_DOCTEST_MAIN})
+wbc_add_driver_test(test_hold_controller test_hold_controller.cpp ${WBC_DOCTEST_MAIN})
+wbc_add_driver_test(test_engine_faults test_engine_faults.cpp ${PROJECT_SOURCE_DIR}/tests/core/alloc_counter.cpp
+                    ${WBC_DOCTEST_MAIN})
+
+add_subdirectory(vcan)
