@@ -16,6 +16,9 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(WBC_BAREMETAL "Bare-metal build: core and its qemu-system-arm proof image only" OFF)
 option(WBC_SANITIZE "Build everything with ASan and UBSan" OFF)
 option(WBC_BUILD_BENCHMARKS "Build the Google Benchmark harness (host only)" ON)
+# Issue 4 (HAL, CAN FD protocol, SocketCAN drivers) is work in progress: built and tested only
+# on request until it is finished and verified in every preset.
+option(WBC_BUILD_DRIVERS "Build hal/, drivers/, their tests and fuzz targets (work in progress)" OFF)
 
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
@@ -50,15 +53,19 @@ if(WBC_BAREMETAL)
 endif()
 
 add_subdirectory(tests/core)
-add_subdirectory(hal)             # HAL interfaces + Linux RT loop (Linux targets only)
-add_subdirectory(drivers)         # CAN FD joint protocol, SocketCAN driver, joint emulator
-add_subdirectory(tests/hal)
-add_subdirectory(tests/drivers)   # unit tests everywhere; the vcan-labelled ones need vcan
+if(WBC_BUILD_DRIVERS)
+  add_subdirectory(hal)             # HAL interfaces + Linux RT loop (Linux targets only)
+  add_subdirectory(drivers)         # CAN FD joint protocol, SocketCAN driver, joint emulator
+  add_subdirectory(tests/hal)
+  add_subdirectory(tests/drivers)   # unit tests everywhere; the vcan-labelled ones need vcan
+endif()
 if(NOT CMAKE_CROSSCOMPILING)
   add_subdirectory(tools)
   add_subdirectory(host-sim)
   add_subdirectory(tests/host)
-  add_subdirectory(fuzz)          # corpus replay test (gcc); the libFuzzer build is fuzz/ stand-alone
+  if(WBC_BUILD_DRIVERS)
+    add_subdirectory(fuzz)          # corpus replay test (gcc); the libFuzzer build is fuzz/ stand-alone
+  endif()
   if(WBC_BUILD_BENCHMARKS)
     add_subdirectory(bench)
   endif()

@@ -14,6 +14,8 @@ target_link_libraries(bench_qp PRIVATE wbc_core benchmark::benchmark)
 # ---- BEGIN bench_drivers (owner: SocketCAN drivers) -------------------------------------------
 # Codec, protocol engine and full driver read+write cycle (the latter on vcan: run it through
 # scripts/vcan-run.sh). Figures and commands: docs/drivers.md.
-add_executable(wbc_bench_drivers bench_drivers.cpp)
-target_link_libraries(wbc_bench_drivers PRIVATE wbc_drivers benchmark::benchmark)
+if(TARGET wbc_drivers)
+  add_executable(wbc_bench_drivers bench_drivers.cpp)
+  target_link_libraries(wbc_bench_drivers PRIVATE wbc_drivers benchmark::benchmark)
+endif()
 # ---- END bench_drivers -------------------------------------------------------------------------
