@@ -13,8 +13,8 @@
 # binaries, ctest, candump and cansend run unchanged.
 #
 # Options:
-#   --build-dir DIR  build tree (default: build/host-release); configured with Ninja/Release
-#                    when it has no CMakeCache.txt, then built with -j2
+#   --build-dir DIR  build tree (default: build/host-release); configured with Ninja, Release and
+#                    WBC_BUILD_DRIVERS=ON when it has no CMakeCache.txt, then built with -j2
 #   --no-build       use BUILD_DIR as it is
 #   --mode MODE      auto (default), native or vm  (or WBC_VCAN_MODE)
 #   --vcans N        number of interfaces wbcvcan0..wbcvcan(N-1) (default 4: one per joint bus)
@@ -23,7 +23,8 @@
 #   --mem MB         VM memory (default 1024)
 #
 # The command sees: WBC_VCAN_IFACES=wbcvcan0,... WBC_VCAN_ENV=native|vm WBC_VCAN_REQUIRED=1
-# (a vcan test fails instead of skipping when its interfaces are missing).
+# (a vcan test fails instead of skipping when its interfaces are missing), and, in the VM too,
+# every other WBC_* variable of the caller (e.g. WBC_VCAN_TIMING=0, WBC_BOARD_PERIOD_US=10000).
 #
 # Cache: ${WBC_VCAN_CACHE:-${XDG_CACHE_HOME:-~/.cache}/wbc-vcan}: the kernel package name and
 # .deb (71 MB, downloaded once with apt-get download), the uncompressed kernel (66 MB) and the
@@ -70,14 +71,15 @@ for ((i = 0; i < NVCAN; i++)); do IFACES+=("wbcvcan$i"); done
 IFACE_LIST=$(IFS=,; echo "${IFACES[*]}")
 
 if [ $# -eq 0 ]; then
-  set -- ctest --test-dir "$BUILD_DIR" -L vcan --output-on-failure --timeout "$TIMEOUT"
+  # --no-tests=error: a build without the drivers (WBC_BUILD_DRIVERS=OFF) must not pass silently
+  set -- ctest --test-dir "$BUILD_DIR" -L vcan --no-tests=error --output-on-failure --timeout "$TIMEOUT"
 fi
 
 # ---- build ---------------------------------------------------------------------------------
 if [ $DO_BUILD = 1 ]; then
   if [ ! -f "$BUILD_DIR/CMakeCache.txt" ]; then
     say "configuring $BUILD_DIR"
-    cmake -S "$ROOT" -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null || exit 3
+    cmake -S "$ROOT" -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DWBC_BUILD_DRIVERS=ON >/dev/null || exit 3
   fi
   say "building $BUILD_DIR"
   cmake --build "$BUILD_DIR" -j2 >/dev/null || { cmake --build "$BUILD_DIR" -j1 || true; exit 3; }
@@ -257,6 +259,7 @@ trap 'rm -rf "$RUN"' EXIT
 mkdir "$RUN/ir"
 {
   printf 'export HOME=/root PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin\n'
+  for v in $(compgen -e | grep '^WBC_'); do printf 'export %s=%q\n' "$v" "${!v}"; done  # the caller's WBC_* settings
   printf 'export WBC_VCAN_IFACES=%q WBC_VCAN_ENV=vm WBC_VCAN_REQUIRED=1\n' "$IFACE_LIST"
   printf 'exec timeout %q' "$TIMEOUT"
   printf ' %q' "$@"

@@ -1,9 +1,14 @@
 #pragma once
-/// The board's joint-space mode until the balancing controller exists: wait for healthy joints,
-/// then hold the posture they had (PD about it, the D part run by the drives), and fall into
-/// damping as soon as any joint is stale, missing or faulted or the driver is in safe mode.
-/// Leaving damping needs a re-enable (automatic after auto_reenable_cycles healthy cycles if
-/// that is set, else never). step() is allocation-free and never blocks.
+/// The board's joint-space mode until the balancing controller exists:
+///   waiting  (damping commanded) until every joint is fresh and healthy for settle_cycles; the
+///            start is the operator's enable, so a driver safe mode caused by the start-up
+///            transient (late first answers) is released here; after startup_timeout_cycles
+///            without success: damping
+///   holding  the posture captured on entry, PD about it (the D part run by the drives); any
+///            stale, missing or faulted joint, or the driver's safe mode: damping at once
+///   damping  needs a re-enable: automatic after auto_reenable_cycles healthy cycles if that is
+///            set, else never (restart the board)
+/// step() is allocation-free and never blocks.
 #include <cmath>
 #include <cstdint>
 
@@ -17,6 +22,7 @@ struct HoldConfig {
   double safe_damping_Nm_s_per_rad = 3.0;  ///< while waiting and in damping mode
   double max_hold_torque_Nm = 30.0;        ///< |stiffness term| cap
   int settle_cycles = 20;                  ///< healthy cycles before the posture is captured
+  int startup_timeout_cycles = 2000;       ///< waiting longer than this (never healthy): damping
   int auto_reenable_cycles = 0;            ///< 0: stay in damping until restarted
 };
 
@@ -50,18 +56,23 @@ class HoldController {
       recoverable = recoverable && (h == ChannelHealth::kOk ||
                                     (h == ChannelHealth::kFault && m.fault_code[static_cast<std::size_t>(j)] == kWatchdogFault));
     }
-    if (mode_ != BoardMode::kDamping && (!usable || driver_safe) && (mode_ == BoardMode::kHolding || cycle_ > kStartupGrace)) {
+    const bool fault_while_holding = mode_ == BoardMode::kHolding && (!usable || driver_safe);
+    const bool startup_failed = mode_ == BoardMode::kWaiting && waiting_cycles_ >= cfg_.startup_timeout_cycles;
+    if (fault_while_holding || startup_failed) {
       mode_ = BoardMode::kDamping;
       ++damping_entries_;
       if (first_damping_cycle_ < 0) first_damping_cycle_ = static_cast<std::int64_t>(cycle_);
       const std::int64_t since_ok = static_cast<std::int64_t>(cycle_) - last_all_ok_cycle_;
-      if (since_ok > worst_detection_cycles_) worst_detection_cycles_ = since_ok;
+      if (fault_while_holding && since_ok > worst_detection_cycles_) worst_detection_cycles_ = since_ok;
       healthy_run_ = 0;
+      recoverable_run_ = 0;
     }
     if (all_ok) last_all_ok_cycle_ = static_cast<std::int64_t>(cycle_);
-    healthy_run_ = all_ok ? healthy_run_ + 1 : 0;
+    healthy_run_ = (all_ok && !driver_safe) ? healthy_run_ + 1 : 0;
     switch (mode_) {
       case BoardMode::kWaiting:
+        ++waiting_cycles_;
+        if (driver_safe && recoverable) want_reenable = true;  // start-up transient
         if (healthy_run_ >= cfg_.settle_cycles) {
           for (int j = 0; j < NJ; ++j) hold_position_rad_[j] = m.position_rad[j];
           mode_ = BoardMode::kHolding;
@@ -81,12 +92,15 @@ class HoldController {
     ++cycle_;
   }
 
-  /// The driver accepted the re-enable: start over from waiting.
+  /// The driver accepted the re-enable: from damping, start over from waiting.
   void reenabled() {
-    mode_ = BoardMode::kWaiting;
+    if (mode_ == BoardMode::kDamping) {
+      mode_ = BoardMode::kWaiting;
+      waiting_cycles_ = 0;
+      ++reenables_;
+    }
     healthy_run_ = 0;
     recoverable_run_ = 0;
-    ++reenables_;
   }
 
   BoardMode mode() const { return mode_; }
@@ -101,7 +115,6 @@ class HoldController {
 
  private:
   static constexpr std::uint16_t kWatchdogFault = 0x20;  // proto::fault::kCommandWatchdog
-  static constexpr std::uint64_t kStartupGrace = 5;      // cycles before missing joints count
 
   void fill(const JointMeasurements<NJ>& m, JointCommand<NJ>& cmd) const {
     cmd.sequence = static_cast<std::uint32_t>(cycle_);
@@ -127,6 +140,7 @@ class HoldController {
   std::uint64_t cycle_ = 0;
   int healthy_run_ = 0;
   int recoverable_run_ = 0;
+  int waiting_cycles_ = 0;
   std::uint64_t damping_entries_ = 0;
   std::uint64_t hold_entries_ = 0;
   std::uint64_t reenables_ = 0;

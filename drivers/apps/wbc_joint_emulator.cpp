@@ -88,14 +88,14 @@ int main(int argc, char** argv) {
   for (int b = 0; b < num; ++b) drops += emulator.transport(b).kernelDrops();
   std::printf("commands_received=%llu\ncommands_accepted=%llu\ncrc_errors=%llu\nmalformed=%llu\nrepeated=%llu\n"
               "reordered=%llu\ntoo_old=%llu\nlost=%llu\nstale=%llu\nstates_sent=%llu\nsend_failed=%llu\nlatch_events=%llu\n"
-              "socket_drops=%llu\n",
+              "socket_drops=%llu\nqueue_overflows=%llu\n",
               static_cast<unsigned long long>(c.commands_received), static_cast<unsigned long long>(c.commands_accepted),
               static_cast<unsigned long long>(c.crc_errors), static_cast<unsigned long long>(c.malformed),
               static_cast<unsigned long long>(c.repeated), static_cast<unsigned long long>(c.reordered),
               static_cast<unsigned long long>(c.too_old), static_cast<unsigned long long>(c.lost),
               static_cast<unsigned long long>(c.stale), static_cast<unsigned long long>(c.states_sent),
               static_cast<unsigned long long>(c.send_failed), static_cast<unsigned long long>(emulator.totalLatchEvents()),
-              static_cast<unsigned long long>(drops));
+              static_cast<unsigned long long>(drops), static_cast<unsigned long long>(c.queue_overflows));
   std::fflush(stdout);
   return 0;
 }

@@ -278,6 +278,7 @@ void EmulatorBus::serviceCycle(FaultInjector& faults, const TimedFrame* received
     onFrame(f.frame, f.arrival_ns, now_ns, cycle, &faults, answers);
     for (int k = 0; k < answers.count; ++k) faults.process(FaultTarget::kState, bus_, answers.items[static_cast<std::size_t>(k)], cycle, out);
   }
+  counters_.queue_overflows += in.overflows;
 }
 
 }  // namespace wbc::drivers

@@ -81,21 +81,30 @@ int JointEmulator::collect(int b, std::uint64_t now_ns) {
 int JointEmulator::answer(int b, std::uint64_t now_ns, std::uint64_t cycle) {
   EmulatorBus& bus = buses_[static_cast<std::size_t>(b)];
   OutQueue& q = pending_[static_cast<std::size_t>(b)];
-  out_.clear();
-  bus.serviceCycle(faults_, q.items.data(), q.count, now_ns, cycle, out_);
-  q.clear();
   SocketCanTransport& t = transports_[static_cast<std::size_t>(b)];
-  // One sendmmsg per batch: the answers of a bus leave together, as the nodes answer at once.
-  CanFrame batch[SocketCanTransport::kBatch];
   int sent = 0;
-  for (int first = 0; first < out_.count; first += SocketCanTransport::kBatch) {
-    const int n = out_.count - first < SocketCanTransport::kBatch ? out_.count - first : SocketCanTransport::kBatch;
-    for (int i = 0; i < n; ++i) batch[i] = out_.items[static_cast<std::size_t>(first + i)].frame;
-    const int ok = t.sendBatch(batch, n);
-    sent += ok;
-    bus.counters().states_sent += static_cast<std::uint64_t>(ok);
-    bus.counters().send_failed += static_cast<std::uint64_t>(n - ok);
+  // One received frame at a time, so the answers of a backlog (after a stall) never exceed the
+  // out queue; the first pass also releases delayed frames that are due.
+  for (int i = 0; i < (q.count > 0 ? q.count : 1); ++i) {
+    out_.clear();
+    bus.serviceCycle(faults_, q.count > 0 ? &q.items[static_cast<std::size_t>(i)] : nullptr, q.count > 0 ? 1 : 0, now_ns,
+                     cycle, out_);
+    bus.counters().queue_overflows += out_.overflows;
+    out_.overflows = 0;
+    // One sendmmsg per batch: the answers of a command leave together, as the nodes answer at once.
+    CanFrame batch[SocketCanTransport::kBatch];
+    for (int first = 0; first < out_.count; first += SocketCanTransport::kBatch) {
+      const int n = out_.count - first < SocketCanTransport::kBatch ? out_.count - first : SocketCanTransport::kBatch;
+      for (int k = 0; k < n; ++k) batch[k] = out_.items[static_cast<std::size_t>(first + k)].frame;
+      const int ok = t.sendBatch(batch, n);
+      sent += ok;
+      bus.counters().states_sent += static_cast<std::uint64_t>(ok);
+      bus.counters().send_failed += static_cast<std::uint64_t>(n - ok);
+    }
   }
+  bus.counters().queue_overflows += q.overflows;
+  q.overflows = 0;
+  q.clear();
   return sent;
 }
 
@@ -148,6 +157,7 @@ EmulatorBusCounters JointEmulator::totalCounters() const {
     s.stale += c.stale;
     s.states_sent += c.states_sent;
     s.send_failed += c.send_failed;
+    s.queue_overflows += c.queue_overflows;
   }
   return s;
 }

@@ -160,7 +160,7 @@ class Run {
     std::uint64_t e = 0;
     for (int k = 0; k < 4; ++k) {
       const drivers::EmulatorBusCounters& c = rig_->emulatorBus(k).counters();
-      e += c.crc_errors + c.malformed + c.repeated + c.reordered + c.too_old + c.lost + c.stale + c.send_failed;
+      e += c.crc_errors + c.malformed + c.repeated + c.reordered + c.too_old + c.lost + c.stale + c.send_failed + c.queue_overflows;
     }
     return t.crc_errors + t.wrong_source + t.malformed + t.repeated + t.reordered + t.too_old + t.lost + t.delayed +
                    t.stale_events + b.unknown_id + b.tx_failed + b.socket_drops + b.error_frames + e ==

@@ -114,17 +114,38 @@ TEST_CASE("GIVEN driver safe mode or a faulted joint WHEN holding THEN damping a
   }
 }
 
-TEST_CASE("GIVEN joints missing at startup WHEN the grace passes THEN damping, not a hold on garbage") {
-  wbc::board::HoldController<N> hc(wbc::board::HoldConfig{});
+TEST_CASE("GIVEN joints missing at startup WHEN they never come THEN waiting (damping commanded) until the start-up timeout, then damping") {
+  wbc::board::HoldConfig cfg;
+  cfg.startup_timeout_cycles = 10;
+  wbc::board::HoldController<N> hc(cfg);
   M m;
   m.health.fill(ChannelHealth::kMissing);
   C c;
   bool re = false;
-  for (int k = 0; k < 5; ++k) {
-    hc.step(m, false, c, re);
+  for (int k = 0; k < 10; ++k) {
+    hc.step(m, true, c, re);
     CHECK(hc.mode() == BoardMode::kWaiting);
+    CHECK(c.mode[1] == JointMode::kDamping);
+    CHECK(!re);  // missing joints: nothing to re-enable yet
   }
-  hc.step(m, false, c, re);
-  hc.step(m, false, c, re);
+  hc.step(m, true, c, re);
   CHECK(hc.mode() == BoardMode::kDamping);
+  CHECK(hc.dampingEntries() == 1);
+  CHECK(hc.worstDetectionCycles() == 0);  // not a fault while holding
+}
+
+TEST_CASE("GIVEN a start-up transient that put the driver in safe mode WHEN every joint is fresh THEN waiting asks for the re-enable and then holds") {
+  wbc::board::HoldConfig cfg;
+  cfg.settle_cycles = 3;
+  wbc::board::HoldController<N> hc(cfg);
+  M m = healthy(0.0);
+  C c;
+  bool re = false;
+  hc.step(m, true, c, re);
+  CHECK(re);
+  CHECK(hc.mode() == BoardMode::kWaiting);
+  hc.reenabled();
+  CHECK(hc.reenables() == 0);  // not a recovery from damping
+  for (int k = 0; k < 3; ++k) hc.step(m, false, c, re);
+  CHECK(hc.mode() == BoardMode::kHolding);
 }

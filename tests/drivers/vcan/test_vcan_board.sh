@@ -5,7 +5,7 @@
 # silent at once) THEN the board drops into damping, and after SIGCONT re-enables and holds again.
 # Correctness is asserted everywhere; timing (detection within 3 cycles of the freeze, no damping
 # entry in the clean run) only on native vcan (WBC_VCAN_ENV=native), elsewhere it is printed.
-# Loop period: 1 ms on native vcan; 4 ms in the VM (software-emulated, ~10x slower: two
+# Loop period: 1 ms on native vcan; 10 ms in the VM (software-emulated, ~10x slower: two
 # processes at 1 kHz do not keep time there), or WBC_BOARD_PERIOD_US. Runs last 3 s and 8 s.
 #   test_vcan_board.sh WBC_BOARD WBC_JOINT_EMULATOR
 set -uo pipefail
@@ -22,7 +22,7 @@ for i in ${WBC_VCAN_IFACES//,/ }; do
     exit 77
   fi
 done
-period_us=${WBC_BOARD_PERIOD_US:-$([ "$env_name" = vm ] && echo 4000 || echo 1000)}
+period_us=${WBC_BOARD_PERIOD_US:-$([ "$env_name" = vm ] && echo 10000 || echo 1000)}
 cycles() { echo $(($1 * 1000000 / period_us)); }  # cycles in $1 seconds
 reenable=$(cycles 1)
 reenable=$((reenable * 3 / 10))                    # re-enable after 0.3 s of healthy joints
@@ -67,7 +67,7 @@ expect_eq "$work/clean.log" model_joints 25
 expect_eq "$work/clean.log" cycles "$(cycles 3)"
 expect_ge "$work/clean.log" hold_entries 1
 no_bad_frames "$work/clean.log"
-for k in crc_errors malformed repeated reordered too_old lost send_failed socket_drops; do expect_eq "$work/emulator1.log" $k 0; done
+for k in crc_errors malformed repeated reordered too_old lost send_failed socket_drops queue_overflows; do expect_eq "$work/emulator1.log" $k 0; done
 if [ $timing = 1 ]; then
   expect_eq "$work/clean.log" final_mode holding
   expect_eq "$work/clean.log" damping_entries 0
@@ -94,7 +94,7 @@ expect_ge "$work/freeze.log" hold_entries 2  # held, damped through the freeze, 
 no_bad_frames "$work/freeze.log"
 [ $timing = 1 ] && expect_eq "$work/freeze.log" final_mode holding
 [ $timing = 1 ] && expect_le "$work/freeze.log" worst_detection_cycles 3
-for k in crc_errors malformed repeated reordered too_old send_failed; do expect_eq "$work/emulator2.log" $k 0; done
+for k in crc_errors malformed repeated reordered too_old send_failed queue_overflows; do expect_eq "$work/emulator2.log" $k 0; done
 # A frozen process's receive queues overflow: the commands the kernel dropped are the only losses.
 drops=$(value "$work/emulator2.log" socket_drops)
 expect_le "$work/emulator2.log" lost "${drops:-0}"

@@ -140,6 +140,7 @@ TEST_CASE("GIVEN 25 joints at 1 kHz for 10 s on vcan WHEN driver and emulator ru
   CHECK(e.too_old == 0);
   CHECK(e.lost == 0);
   CHECK(e.send_failed == 0);
+  CHECK(e.queue_overflows == 0);
   CHECK(e.states_sent == emu_tx);
   CHECK(j.frames_accepted + j.delayed <= drv_rx);
   CHECK(j.frames_accepted > 0);

@@ -186,6 +186,7 @@ struct EmulatorBusCounters {
   std::uint64_t stale = 0;          ///< older than max_command_age when processed
   std::uint64_t states_sent = 0;
   std::uint64_t send_failed = 0;
+  std::uint64_t queue_overflows = 0;  ///< frames dropped by the emulator's own fixed queues (must stay 0)
 };
 
 /// The emulated nodes of one bus and its command-side end-to-end checks.
