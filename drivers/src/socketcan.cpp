@@ -95,35 +95,37 @@ HalStatus SocketCanTransport::open(const char* interface, const SocketCanOptions
   const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
   ++counters_.syscalls;
   if (fd < 0) return HalStatus::kSocketFailed;
-  const unsigned index = if_nametoindex(interface);
+  const unsigned index = if_nametoindex(interface);  // an ioctl
+  ++counters_.syscalls;
   if (index == 0) {
     ::close(fd);
     return HalStatus::kInterfaceNotFound;
   }
   const int on = 1;
-  bool ok = setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FD_FRAMES, &on, sizeof(on)) == 0;
+  auto set = [this, fd](int level, int name, const void* value, socklen_t len) {
+    ++counters_.syscalls;
+    return setsockopt(fd, level, name, value, len) == 0;
+  };
+  bool ok = set(SOL_CAN_RAW, CAN_RAW_FD_FRAMES, &on, sizeof(on));
   can_filter filters[SocketCanOptions::kMaxFilters] = {};
   for (int i = 0; i < options.num_filters; ++i) {
     const CanFilter& f = options.filters[static_cast<std::size_t>(i)];
     filters[i].can_id = f.id;
     filters[i].can_mask = f.mask | (options.standard_ids_only ? (CAN_EFF_FLAG | CAN_RTR_FLAG) : 0u);
   }
-  ok = ok && setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, options.num_filters > 0 ? filters : nullptr,
-                        static_cast<socklen_t>(sizeof(can_filter) * static_cast<std::size_t>(options.num_filters))) == 0;
+  ok = ok && set(SOL_CAN_RAW, CAN_RAW_FILTER, options.num_filters > 0 ? filters : nullptr,
+                 static_cast<socklen_t>(sizeof(can_filter) * static_cast<std::size_t>(options.num_filters)));
   const can_err_mask_t err_mask = options.error_mask & CAN_ERR_MASK;
-  ok = ok && setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof(err_mask)) == 0;
-  ok = ok && setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof(on)) == 0;
-  if (options.timestamps) {
+  ok = ok && set(SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof(err_mask));
+  ok = ok && set(SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof(on));
+  if (ok && options.timestamps) {
     const int ts_flags = SOF_TIMESTAMPING_RX_SOFTWARE | SOF_TIMESTAMPING_SOFTWARE | SOF_TIMESTAMPING_RX_HARDWARE |
                          SOF_TIMESTAMPING_RAW_HARDWARE;
-    if (setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPING, &ts_flags, sizeof(ts_flags)) != 0) {
-      ok = ok && setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof(on)) == 0;  // older kernels
-    }
+    if (!set(SOL_SOCKET, SO_TIMESTAMPING, &ts_flags, sizeof(ts_flags)))
+      ok = set(SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof(on));  // older kernels
   }
-  if (options.receive_buffer_bytes > 0) {
-    ok = ok && setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &options.receive_buffer_bytes, sizeof(int)) == 0;
-  }
-  counters_.syscalls += 8;
+  if (ok && options.receive_buffer_bytes > 0)
+    ok = set(SOL_SOCKET, SO_RCVBUF, &options.receive_buffer_bytes, sizeof(int));
   if (!ok) {
     ::close(fd);
     return HalStatus::kSocketOptionFailed;

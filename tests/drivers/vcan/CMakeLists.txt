@@ -13,7 +13,7 @@ function(wbc_add_vcan_test name)
 endfunction()
 
 wbc_add_vcan_test(test_vcan_socketcan test_vcan_socketcan.cpp)
-wbc_add_vcan_test(test_vcan_faults test_vcan_faults.cpp)
+wbc_add_vcan_test(test_vcan_faults test_vcan_faults.cpp ${PROJECT_SOURCE_DIR}/tests/core/alloc_counter.cpp)
 wbc_add_vcan_test(test_vcan_clean test_vcan_clean.cpp)
 wbc_add_vcan_test(test_vcan_interop test_vcan_interop.cpp)
 

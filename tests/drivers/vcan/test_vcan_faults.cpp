@@ -1,6 +1,7 @@
 // The fault-injection scenarios of scenarios.hpp over real SocketCAN: CanJointDriver on four
 // vcan interfaces against JointEmulator on the same interfaces, in lockstep (deterministic, so
 // the detection-time assertions hold in the slow VM too). Every frame sent must arrive.
+#include "../../core/alloc_counter.hpp"
 #include "scenarios.hpp"
 #include "vcan_support.hpp"
 
@@ -38,6 +39,26 @@ TEST_CASE("GIVEN the driver on vcan WHEN a bus-off restart is requested THEN net
   run.steps(12);
   CHECK(run.rig().driver().ioCounters().restart_requests_failed == 1);  // vcan is no CAN controller
   CHECK(run.engine().busState(0) == BusState::kActive);
+}
+
+TEST_CASE("GIVEN the driver and the emulator configured on vcan WHEN 200 cycles with faults and a bus-off run THEN neither allocates") {
+  Run<VcanRig> run;
+  run.warmup();
+  const std::uint64_t F = run.cycle();
+  run.addRule(FaultKind::kDrop, FaultTarget::kState, 2, 3, F + 5, F + 9);
+  run.addRule(FaultKind::kDuplicate, FaultTarget::kState, 0, 0, F + 20, F + 30);
+  run.addRule(FaultKind::kCorrupt, FaultTarget::kCommand, 1, 0, F + 40, F + 41, 77);
+  run.addRule(FaultKind::kDelay, FaultTarget::kState, 3, 2, F + 50, F + 70, 2);
+  resetAllocationCounts();
+  for (int i = 0; i < 200; ++i) {
+    if (i == 100) run.rig().injectToController(1, errorFrame(CAN_ERR_BUSOFF, 0));
+    run.step();
+  }
+  const AllocationCounts c = allocationCounts();
+  CHECK(c.operator_new == 0);
+  if (mallocIsCounted()) CHECK(c.malloc == 0);
+  CHECK(run.bc(1).bus_off == 1);
+  run.checkInvariants();
 }
 
 }  // namespace wbc::test
