@@ -3,7 +3,7 @@ project(wbc_humanoid VERSION 0.1.0 LANGUAGES C CXX)
 
 # Passivity-based whole-body controller for torque-controlled humanoids.
 # core/      fixed-size, allocation-free controller core (host, ARM Linux, bare-metal Cortex-M7)
-# hal/       interfaces carrying the core's data types      (later issues)
+# hal/       interfaces carrying the core's data types, Linux RT loop
 # drivers/   SocketCAN joint drivers                        (later issues)
 # host-sim/  Simbody humanoid that links the same core      (later issues)
 # tools/     host-side model tools (URDF -> Model, URDF -> generated header)
@@ -18,7 +18,7 @@ option(WBC_SANITIZE "Build everything with ASan and UBSan" OFF)
 option(WBC_BUILD_BENCHMARKS "Build the Google Benchmark harness (host only)" ON)
 # Issue 4 (HAL, CAN FD protocol, SocketCAN drivers) is work in progress: built and tested only
 # on request until it is finished and verified in every preset.
-option(WBC_BUILD_DRIVERS "Build hal/, drivers/, their tests and fuzz targets (work in progress)" OFF)
+option(WBC_BUILD_DRIVERS "Build drivers/, their tests and fuzz targets (work in progress)" OFF)
 
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
@@ -53,10 +53,10 @@ if(WBC_BAREMETAL)
 endif()
 
 add_subdirectory(tests/core)
+add_subdirectory(hal)               # HAL interfaces + Linux RT loop (Linux targets only)
+add_subdirectory(tests/hal)
 if(WBC_BUILD_DRIVERS)
-  add_subdirectory(hal)             # HAL interfaces + Linux RT loop (Linux targets only)
   add_subdirectory(drivers)         # CAN FD joint protocol, SocketCAN driver, joint emulator
-  add_subdirectory(tests/hal)
   add_subdirectory(tests/drivers)   # unit tests everywhere; the vcan-labelled ones need vcan
 endif()
 if(NOT CMAKE_CROSSCOMPILING)

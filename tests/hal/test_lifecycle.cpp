@@ -168,6 +168,15 @@ TEST_CASE("GIVEN an unconfigured component WHEN it reports an error THEN nothing
   CHECK(bus.state() == LifecycleState::kError);
 }
 
+TEST_CASE("GIVEN a joint bus without a safe mode WHEN a re-enable is requested THEN it is refused; and never outside kActive") {
+  FakeJointBus bus;
+  CHECK(!bus.safeMode());
+  CHECK(!bus.requestReenable());
+  REQUIRE(bus.configure() == HalStatus::kOk);
+  REQUIRE(bus.activate() == HalStatus::kOk);
+  CHECK(!bus.requestReenable());  // the default implementation has nothing to re-enable
+}
+
 TEST_CASE("GIVEN IMU and foot F/T sources WHEN active THEN they deliver the core's types") {
   FakeImu imu;
   FakeFeet feet;

@@ -72,9 +72,8 @@ class CanJointDriver final : public hal::JointBus<NJ> {
     return drivers::waitAnyReadable(transports_.data(), engine_.numBuses(), timeout_ns);
   }
 
-  /// Leave safe mode and release the nodes' watchdog latches (see JointBusEngine).
-  bool requestReenable() { return engine_.requestReenable(); }
-  bool safeMode() const { return engine_.safeMode(); }
+  /// Safe mode: bus-off, a stale joint, or one missing after the start-up grace.
+  bool safeMode() const override { return engine_.safeMode(); }
 
  protected:
   hal::HalStatus onConfigure() override {
@@ -113,6 +112,8 @@ class CanJointDriver final : public hal::JointBus<NJ> {
     return hal::HalStatus::kOk;
   }
   void onError() override {}
+  /// Leave safe mode and release the nodes' watchdog latches (see JointBusEngine::requestReenable).
+  bool onRequestReenable() override { return engine_.requestReenable(); }
 
   hal::HalStatus onRead(JointMeasurements<NJ>& out) override {
     receive();

@@ -3,7 +3,8 @@
 /// opened at configure time, kept apart from the codec). Non-blocking; kernel receive
 /// timestamps; error frames through CAN_RAW_ERR_FILTER; identifier filters; receive-queue drop
 /// count (SO_RXQ_OVFL). After open() nothing allocates: batches use fixed arrays.
-/// Every system call it makes is counted (syscalls()), for the driver's per-cycle budget.
+/// Every system call a transport makes is counted (counters().syscalls), for the driver's
+/// per-cycle budget; the free function waitAnyReadable() below is the one exception.
 #include <array>
 #include <cstdint>
 

@@ -32,10 +32,16 @@ class JointBus : public LifecycleComponent {
     if (state() != LifecycleState::kActive) return HalStatus::kNotActive;
     return onWrite(command);
   }
+  /// True while the implementation overrides every command with damping (its safe mode).
+  virtual bool safeMode() const { return false; }
+  /// Asks to leave safe mode and re-enable joints that latched themselves into damping, once
+  /// the fault is gone. false if refused (the implementation says when it accepts) or not active.
+  bool requestReenable() { return state() == LifecycleState::kActive && onRequestReenable(); }
 
  protected:
   virtual HalStatus onRead(JointMeasurements<NJ>& out) = 0;
   virtual HalStatus onWrite(const JointCommand<NJ>& command) = 0;
+  virtual bool onRequestReenable() { return false; }
 };
 
 /// One IMU (orientation estimate, rates, specific force).
