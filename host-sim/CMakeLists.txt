@@ -11,3 +11,16 @@ target_include_directories(wbc_simbody_robot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # so Simbody's own headers do not trip -Werror.
 target_link_libraries(wbc_simbody_robot PUBLIC SimTKsimbody SimTKmath SimTKcommon wbc_urdf_loader wbc_core)
 target_compile_options(wbc_simbody_robot PRIVATE -Wall -Wextra -Wshadow -Werror)
+
+# ---- wbc_simbody_plant: the simulated robot (contact, drives, sensors) and its HAL devices ----
+# SimbodyPlant (simbody_plant.hpp) and the hal/ implementations over it (sim_devices.hpp).
+# Built with RTTI and exceptions (host code); wbc_hal is -fno-rtti, see sim_devices.hpp.
+add_library(wbc_simbody_plant STATIC simbody_plant.cpp sim_devices.cpp)
+target_include_directories(wbc_simbody_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(wbc_simbody_plant PUBLIC wbc_simbody_robot wbc_hal wbc_core PRIVATE wbc_urdf_loader)
+target_compile_options(wbc_simbody_plant PRIVATE -Wall -Wextra -Wshadow -Werror)
+# Real-time factor of the plant standing (docs/simulator.md): not a test, run by hand.
+add_executable(simbody_plant_rtf simbody_plant_rtf.cpp)
+target_link_libraries(simbody_plant_rtf PRIVATE wbc_simbody_plant)
+target_compile_definitions(simbody_plant_rtf PRIVATE WBC_TORO_URDF="${PROJECT_SOURCE_DIR}/models/toro_like.urdf")
+target_compile_options(simbody_plant_rtf PRIVATE -Wall -Wextra -Wshadow -Werror)

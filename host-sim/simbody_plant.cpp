@@ -1,0 +1,667 @@
+#include "simbody_plant.hpp"
+
+#include <Simbody.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <urdf_model/model.h>
+#include <vector>
+
+#include "simbody_robot.hpp"
+#include "urdf_loader.hpp"
+#include "wbc/robots/toro_like.hpp"
+
+namespace wbc::sim {
+namespace {
+
+constexpr int kNJ = SimbodyPlant::kNumJoints;
+constexpr double kGravity = 9.81;
+/// Below this normal load a foot's CoP is not reported (its sole origin is, on the ground).
+constexpr double kCopMinForceN = 1.0;
+
+using SimTK::MobilizedBody;
+using SimTK::MobilizedBodyIndex;
+using SimTK::Vec3;
+
+Eigen::Vector3d toEigen(const Vec3& v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
+Vec3 toVec3(const Eigen::Vector3d& v) { return Vec3(v[0], v[1], v[2]); }
+Eigen::Matrix3d toEigen(const SimTK::Rotation& R) {
+  Eigen::Matrix3d out;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) out(i, j) = R.asMat33()(i, j);
+  return out;
+}
+
+/// The contact points of one sole and the ground-side state of their friction springs.
+struct SoleContact {
+  MobilizedBodyIndex body;              // the sole frame's (welded, massless) body
+  std::vector<Vec3> station;            // contact points in the sole frame
+  std::vector<SimTK::Vec2> anchor;      // ground anchor (x, y) of each point's stick spring
+  std::vector<unsigned char> sliding;   // the anchor was dragged at the last update
+};
+
+/// Everything the force element reads besides the Simbody State. Changed only between
+/// control periods (then the integrator is told, see SimbodyPlant::step()).
+struct ForceParams {
+  // contact, per point
+  double k_n = 0.0, c = 0.0, k_t = 0.0, d_t = 0.0;
+  double mu_s = 0.0, mu_d = 0.0, mu_v = 0.0;
+  std::array<SoleContact, 2> soles;
+  // joints
+  std::array<int, kNJ> u_index{};
+  std::array<wbc::JointMode, kNJ> mode{};
+  std::array<bool, kNJ> valid{};
+  SimbodyPlant::JointVector torque = SimbodyPlant::JointVector::Zero();
+  SimbodyPlant::JointVector damping = SimbodyPlant::JointVector::Zero();
+  SimbodyPlant::JointVector limit = SimbodyPlant::JointVector::Zero();
+  double damping_cap = 0.0;
+  // external push on the pelvis
+  MobilizedBodyIndex pelvis;
+  Vec3 push_force_G{0.0}, push_offset_B{0.0};
+};
+
+/// One contact point: where it is, how fast, and the force the ground puts on it.
+struct PointContact {
+  Vec3 p_G, v_G, f_G;  // position, velocity, force (all in Ground)
+  double fn = 0.0;
+  bool touching = false;  // below z = 0
+  bool at_limit = false;  // friction saturated (slipping)
+};
+
+PointContact contactAt(const ForceParams& P, const SoleContact& sole, const MobilizedBody& body,
+                       const SimTK::State& s, std::size_t i) {
+  PointContact c;
+  const SimTK::Transform& X_GB = body.getBodyTransform(s);
+  const Vec3 r_G = X_GB.R() * sole.station[i];
+  c.p_G = X_GB.p() + r_G;
+  const SimTK::SpatialVec& V = body.getBodyVelocity(s);
+  c.v_G = V[1] + V[0] % r_G;
+  c.f_G = Vec3(0.0);
+  const double depth = -c.p_G[2];
+  if (depth <= 0.0) return c;
+  c.touching = true;
+  // Hunt-Crossley: f_n = k delta^1.5 (1 + 1.5 c delta_dot), never pulling.
+  const double depth_rate = -c.v_G[2];
+  c.fn = std::max(0.0, P.k_n * depth * std::sqrt(depth) * (1.0 + 1.5 * P.c * depth_rate));
+  // Stick spring to the anchor plus damping, limited by Coulomb (+ viscous) friction.
+  const double ex = c.p_G[0] - sole.anchor[i][0], ey = c.p_G[1] - sole.anchor[i][1];
+  double fx = -P.k_t * ex - P.d_t * c.v_G[0];
+  double fy = -P.k_t * ey - P.d_t * c.v_G[1];
+  const double vt = std::hypot(c.v_G[0], c.v_G[1]);
+  const double mu = (sole.sliding[i] ? P.mu_d : P.mu_s) + P.mu_v * vt;
+  const double limit = mu * c.fn;
+  const double ft = std::hypot(fx, fy);
+  if (ft > limit) {
+    const double scale = ft > 0.0 ? limit / ft : 0.0;
+    fx *= scale;
+    fy *= scale;
+    c.at_limit = true;
+  }
+  c.f_G = Vec3(fx, fy, c.fn);
+  return c;
+}
+
+double jointTorque(const ForceParams& P, int k, double qdot) {
+  const auto kk = static_cast<std::size_t>(k);
+  if (!P.valid[kk]) return 0.0;
+  double tau = 0.0;
+  switch (P.mode[kk]) {
+    case wbc::JointMode::kTorque:
+      tau = P.torque[k] - P.damping[k] * qdot;
+      break;
+    case wbc::JointMode::kDamping:
+      tau = std::clamp(-P.damping[k] * qdot, -P.damping_cap, P.damping_cap);
+      break;
+    case wbc::JointMode::kDisabled:
+    default:
+      tau = 0.0;
+      break;
+  }
+  return std::clamp(tau, -P.limit[k], P.limit[k]);
+}
+
+/// The plant's one Simbody force element: joint drives, foot contact and the push.
+class PlantForceElement final : public SimTK::Force::Custom::Implementation {
+ public:
+  PlantForceElement(const SimTK::SimbodyMatterSubsystem& matter, const ForceParams* params)
+      : matter_(matter), p_(params) {}
+
+  void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& body_forces,
+                 SimTK::Vector_<Vec3>& /*particle_forces*/, SimTK::Vector& mobility_forces) const override {
+    const ForceParams& P = *p_;
+    const SimTK::Vector& u = s.getU();
+    for (int k = 0; k < kNJ; ++k) {
+      const int ui = P.u_index[static_cast<std::size_t>(k)];
+      mobility_forces[ui] += jointTorque(P, k, u[ui]);
+    }
+    for (const SoleContact& sole : P.soles) {
+      const MobilizedBody& body = matter_.getMobilizedBody(sole.body);
+      const Vec3& origin = body.getBodyOriginLocation(s);
+      SimTK::SpatialVec& F = body_forces[sole.body];
+      for (std::size_t i = 0; i < sole.station.size(); ++i) {
+        const PointContact c = contactAt(P, sole, body, s, i);
+        if (!c.touching) continue;
+        F[0] += (c.p_G - origin) % c.f_G;
+        F[1] += c.f_G;
+      }
+    }
+    if (P.push_force_G.normSqr() > 0.0) {
+      const MobilizedBody& pelvis = matter_.getMobilizedBody(P.pelvis);
+      pelvis.applyForceToBodyPoint(s, P.push_offset_B, P.push_force_G, body_forces);
+    }
+  }
+
+  /// Elastic energy stored in the contact springs (normal Hertz part and the tangential
+  /// stick springs); the drives, the push and the dampers store none.
+  SimTK::Real calcPotentialEnergy(const SimTK::State& s) const override {
+    const ForceParams& P = *p_;
+    double e = 0.0;
+    for (const SoleContact& sole : P.soles) {
+      const MobilizedBody& body = matter_.getMobilizedBody(sole.body);
+      for (std::size_t i = 0; i < sole.station.size(); ++i) {
+        const Vec3 p = body.findStationLocationInGround(s, sole.station[i]);
+        const double depth = -p[2];
+        if (depth <= 0.0) continue;
+        e += P.k_n * std::pow(depth, 2.5) / 2.5;
+        const double ex = p[0] - sole.anchor[i][0], ey = p[1] - sole.anchor[i][1];
+        e += 0.5 * P.k_t * (ex * ex + ey * ey);
+      }
+    }
+    return e;
+  }
+
+ private:
+  const SimTK::SimbodyMatterSubsystem& matter_;
+  const ForceParams* p_;
+};
+
+void require(bool ok, const std::string& message) {
+  if (!ok) throw std::invalid_argument("SimbodyPlant: " + message);
+}
+
+bool finiteNonNegative(double x) { return std::isfinite(x) && x >= 0.0; }
+
+void validate(const PlantConfig& c) {
+  require(!c.urdf_path.empty(), "config.urdf_path is empty (set it to e.g. <source>/models/toro_like.urdf)");
+  require(std::isfinite(c.control_period_s) && c.control_period_s >= 1e-5 && c.control_period_s <= 0.1,
+          "control_period_s must be in [1e-5, 0.1] s, got " + std::to_string(c.control_period_s));
+  require(std::isfinite(c.contact_stiffness) && c.contact_stiffness > 0.0, "contact_stiffness must be > 0 (N/m^1.5)");
+  require(finiteNonNegative(c.contact_dissipation), "contact_dissipation must be >= 0 (s/m)");
+  require(std::isfinite(c.friction_dynamic) && c.friction_dynamic > 0.0, "friction_dynamic must be > 0");
+  require(std::isfinite(c.friction_static) && c.friction_static >= c.friction_dynamic,
+          "friction_static must be finite and >= friction_dynamic");
+  require(finiteNonNegative(c.friction_viscous), "friction_viscous must be >= 0 (s/m)");
+  require(std::isfinite(c.contact_tangential_stiffness) && c.contact_tangential_stiffness > 0.0,
+          "contact_tangential_stiffness must be > 0 (N/m)");
+  require(finiteNonNegative(c.contact_tangential_damping), "contact_tangential_damping must be >= 0 (N s/m)");
+  require(c.contact_points_x >= 2 && c.contact_points_x <= 50 && c.contact_points_y >= 2 && c.contact_points_y <= 50,
+          "contact_points_x and contact_points_y must be in [2, 50] (corners included)");
+  require(std::isfinite(c.sole_length_m) && c.sole_length_m > 0.0 && std::isfinite(c.sole_width_m) && c.sole_width_m > 0.0,
+          "sole_length_m and sole_width_m must be > 0");
+  require(c.integrator == PlantIntegrator::kRungeKuttaMerson || c.integrator == PlantIntegrator::kRungeKutta3 ||
+              c.integrator == PlantIntegrator::kSemiExplicitEuler2,
+          "unknown integrator");
+  require(std::isfinite(c.integrator_accuracy) && c.integrator_accuracy > 0.0 && c.integrator_accuracy < 1.0,
+          "integrator_accuracy must be in (0, 1)");
+  const double sigmas[] = {c.joint_position_noise_rad, c.joint_velocity_noise_rad_s, c.joint_torque_noise_Nm,
+                           c.imu_orientation_noise_rad, c.imu_gyro_noise_rad_s,      c.imu_accel_noise_m_s2,
+                           c.ft_force_noise_N,          c.ft_moment_noise_Nm};
+  for (double s : sigmas) require(finiteNonNegative(s), "noise sigmas must be finite and >= 0");
+  require(c.sensor_latency_cycles >= 0 && c.sensor_latency_cycles <= 1000, "sensor_latency_cycles must be in [0, 1000]");
+  require(finiteNonNegative(c.damping_mode_torque_cap_Nm), "damping_mode_torque_cap_Nm must be >= 0");
+}
+
+SimTK::Integrator* makeIntegrator(PlantIntegrator which, const SimTK::MultibodySystem& system) {
+  switch (which) {
+    case PlantIntegrator::kRungeKuttaMerson:
+      return new SimTK::RungeKuttaMersonIntegrator(system);
+    case PlantIntegrator::kSemiExplicitEuler2:
+      return new SimTK::SemiExplicitEuler2Integrator(system);
+    case PlantIntegrator::kRungeKutta3:
+    default:
+      return new SimTK::RungeKutta3Integrator(system);
+  }
+}
+
+}  // namespace
+
+struct SimbodyPlant::Impl {
+  PlantConfig cfg;
+  std::unique_ptr<SimbodyRobot> robot;
+  ForceParams params;
+  std::unique_ptr<SimTK::Integrator> integ;
+  JointVector limits = JointVector::Zero();
+  std::array<int, kNJ> q_index{};
+  MobilizedBodyIndex imu_body;
+  std::array<MobilizedBodyIndex, 2> ft_body{};
+  double mass = 0.0;
+  double penetration = 0.0;
+  std::uint64_t period_ns = 0;
+  std::uint64_t steps = 0;
+  std::uint64_t rejected = 0;
+  bool initialized = false;
+  PlantStats stats;
+  // sensors
+  std::vector<Snapshot> history;  // ring of sensor_latency_cycles + 1 measurements
+  std::size_t head = 0;           // index of the newest
+  Snapshot output;
+  std::mt19937_64 rng;
+  std::normal_distribution<double> normal{0.0, 1.0};
+
+  const SimTK::State& state() const { return integ->getState(); }
+  const SimTK::SimbodyMatterSubsystem& matter() const { return robot->matter(); }
+
+  double noise(double sigma) { return sigma > 0.0 ? sigma * normal(rng) : 0.0; }
+
+  /// Ground wrench on a sole at time of s: force and moment about the sole origin (W).
+  void soleWrench(const SimTK::State& s, int side, Vec3& force, Vec3& moment, bool& touching, int& slipping) const {
+    const SoleContact& sole = params.soles[static_cast<std::size_t>(side)];
+    const MobilizedBody& body = matter().getMobilizedBody(sole.body);
+    const Vec3& origin = body.getBodyOriginLocation(s);
+    force = Vec3(0.0);
+    moment = Vec3(0.0);
+    touching = false;
+    slipping = 0;
+    for (std::size_t i = 0; i < sole.station.size(); ++i) {
+      const PointContact c = contactAt(params, sole, body, s, i);
+      if (!c.touching) continue;
+      touching = true;
+      if (c.at_limit && c.fn > 0.0) ++slipping;
+      force += c.f_G;
+      moment += (c.p_G - origin) % c.f_G;
+    }
+  }
+
+  /// Elasto-plastic friction update between control periods: a point out of contact
+  /// re-anchors under itself; a point whose stick spring exceeds the Coulomb limit drags its
+  /// anchor so that the spring sits at the dynamic limit (it slips); otherwise it sticks.
+  void updateAnchors(const SimTK::State& s) {
+    for (SoleContact& sole : params.soles) {
+      const MobilizedBody& body = matter().getMobilizedBody(sole.body);
+      for (std::size_t i = 0; i < sole.station.size(); ++i) {
+        const PointContact c = contactAt(params, sole, body, s, i);
+        if (!c.touching || c.fn <= 0.0) {
+          sole.anchor[i] = SimTK::Vec2(c.p_G[0], c.p_G[1]);
+          sole.sliding[i] = 0;
+          continue;
+        }
+        const double ex = c.p_G[0] - sole.anchor[i][0], ey = c.p_G[1] - sole.anchor[i][1];
+        const double e = std::hypot(ex, ey);
+        const double vt = std::hypot(c.v_G[0], c.v_G[1]);
+        const double mu = (sole.sliding[i] ? params.mu_d : params.mu_s) + params.mu_v * vt;
+        if (params.k_t * e > mu * c.fn) {
+          const double stretch = (params.mu_d + params.mu_v * vt) * c.fn / params.k_t;
+          sole.anchor[i] = SimTK::Vec2(c.p_G[0] - ex / e * stretch, c.p_G[1] - ey / e * stretch);
+          sole.sliding[i] = 1;
+        } else {
+          sole.sliding[i] = 0;
+        }
+      }
+    }
+  }
+
+  /// What the sensors see at the state's time, noise included.
+  void measure(const SimTK::State& s, Snapshot& out) {
+    robot->system().realize(s, SimTK::Stage::Acceleration);
+    out.timestamp_ns = steps * period_ns;
+    out.sequence = static_cast<std::uint32_t>(steps);
+    const SimTK::Vector& q = s.getQ();
+    const SimTK::Vector& u = s.getU();
+    auto& j = out.joints;
+    for (int k = 0; k < kNJ; ++k) {
+      const auto kk = static_cast<std::size_t>(k);
+      const double qd = u[params.u_index[kk]];
+      j.position_rad[k] = q[q_index[kk]] + noise(cfg.joint_position_noise_rad);
+      j.velocity_rad_s[k] = qd + noise(cfg.joint_velocity_noise_rad_s);
+      j.torque_Nm[k] = jointTorque(params, k, qd) + noise(cfg.joint_torque_noise_Nm);
+      j.temperature_degC[kk] = 25.0f;  // no thermal model: ambient
+      j.health[kk] = wbc::ChannelHealth::kOk;
+      j.fault_code[kk] = 0;
+    }
+    // IMU: the imu frame is its own (welded) body, so body frame = sensor frame.
+    const MobilizedBody& imu = matter().getMobilizedBody(imu_body);
+    const SimTK::Rotation& R_GI = imu.getBodyRotation(s);
+    const Eigen::Matrix3d R = toEigen(R_GI);
+    const Eigen::Vector3d w_G = toEigen(imu.getBodyAngularVelocity(s));
+    const Eigen::Vector3d a_G = toEigen(imu.getBodyOriginAcceleration(s));
+    Eigen::Quaterniond q_WI(R);
+    if (cfg.imu_orientation_noise_rad > 0.0) {
+      const Eigen::Vector3d n(noise(cfg.imu_orientation_noise_rad), noise(cfg.imu_orientation_noise_rad),
+                              noise(cfg.imu_orientation_noise_rad));
+      const double angle = n.norm();
+      if (angle > 0.0) q_WI = q_WI * Eigen::Quaterniond(Eigen::AngleAxisd(angle, n / angle));
+    }
+    out.imu.orientation_W_imu = q_WI.normalized();
+    out.imu.angular_velocity_imu_rad_s = R.transpose() * w_G;
+    out.imu.linear_acceleration_imu_m_s2 = R.transpose() * (a_G - Eigen::Vector3d(0.0, 0.0, -kGravity));
+    for (int a = 0; a < 3; ++a) {
+      out.imu.angular_velocity_imu_rad_s[a] += noise(cfg.imu_gyro_noise_rad_s);
+      out.imu.linear_acceleration_imu_m_s2[a] += noise(cfg.imu_accel_noise_m_s2);
+    }
+    out.imu.health = wbc::ChannelHealth::kOk;
+    // Foot F/T: an ideal sensor of the ground wrench on the foot, in the sensor frame, moment
+    // about the sensor origin (the mass between sensor and sole is not seen).
+    for (int side = 0; side < 2; ++side) {
+      Vec3 f, m_sole;
+      bool touching = false;
+      int slipping = 0;
+      soleWrench(s, side, f, m_sole, touching, slipping);
+      const Vec3& sole_origin =
+          matter().getMobilizedBody(params.soles[static_cast<std::size_t>(side)].body).getBodyOriginLocation(s);
+      const MobilizedBody& ft = matter().getMobilizedBody(ft_body[static_cast<std::size_t>(side)]);
+      const SimTK::Transform& X_GS = ft.getBodyTransform(s);
+      const Vec3 m_sensor = m_sole + (sole_origin - X_GS.p()) % f;
+      const Vec3 f_S = ~X_GS.R() * f, m_S = ~X_GS.R() * m_sensor;
+      auto& w = out.force_torque[static_cast<std::size_t>(side)];
+      for (int a = 0; a < 3; ++a) {
+        w.wrench_sensor[a] = f_S[a] + noise(cfg.ft_force_noise_N);
+        w.wrench_sensor[3 + a] = m_S[a] + noise(cfg.ft_moment_noise_Nm);
+      }
+      w.health = wbc::ChannelHealth::kOk;
+    }
+  }
+
+  void publish() {
+    const std::size_t n = history.size();
+    head = (head + 1) % n;
+    measure(state(), history[head]);
+    output = history[(head + 1) % n];  // the oldest: sensor_latency_cycles periods ago
+  }
+};
+
+SimbodyPlant::SimbodyPlant(const PlantConfig& config) : impl_(std::make_unique<Impl>()) {
+  validate(config);
+  Impl& m = *impl_;
+  m.cfg = config;
+  m.period_ns = static_cast<std::uint64_t>(std::llround(config.control_period_s * 1e9));
+  const wbc::RobotDescription& d = wbc::toro_like::kDescription;
+  require(d.num_joints == kNJ, "the toro_like description does not have 25 joints");
+
+  // The URDF once, for the effort limits and for the Simbody tree.
+  std::shared_ptr<urdf::ModelInterface> urdf;
+  try {
+    urdf = wbc::tools::readUrdfFile(config.urdf_path).urdfdomModel();
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(std::string("SimbodyPlant: cannot load urdf_path '") + config.urdf_path + "': " + e.what());
+  }
+  for (int k = 0; k < kNJ; ++k) {
+    const auto joint = urdf->getJoint(d.joint_names[k]);
+    require(joint != nullptr, std::string("URDF '") + config.urdf_path + "' has no joint '" + d.joint_names[k] + "'");
+    require(joint->limits && std::isfinite(joint->limits->effort) && joint->limits->effort > 0.0,
+            std::string("joint '") + d.joint_names[k] + "' needs a positive <limit effort> in the URDF");
+    m.limits[k] = joint->limits->effort;
+  }
+  SimbodyRobotConfig rc = SimbodyRobotConfig::fromDescription(d);
+  rc.gravity_W = Eigen::Vector3d(0.0, 0.0, -kGravity);
+  rc.finalize = false;
+  try {
+    m.robot = std::make_unique<SimbodyRobot>(*urdf, rc);
+    for (const char* frame : {"l_sole", "r_sole", "imu", "l_foot_ft", "r_foot_ft"})
+      require(m.robot->hasLink(frame), std::string("URDF has no frame (link) '") + frame + "'");
+    SimTK::Force::Custom(m.robot->forces(), new PlantForceElement(m.robot->matter(), &m.params));
+    m.robot->finalize();
+  } catch (const SimbodyRobotError& e) {
+    throw std::invalid_argument(std::string("SimbodyPlant: cannot build the Simbody model: ") + e.what());
+  }
+  SimbodyRobot& robot = *m.robot;
+  m.mass = robot.totalMass();
+
+  ForceParams& P = m.params;
+  const double n_points = static_cast<double>(config.contact_points_x * config.contact_points_y);
+  P.k_n = config.contact_stiffness / n_points;
+  P.c = config.contact_dissipation;
+  P.k_t = config.contact_tangential_stiffness / n_points;
+  P.d_t = config.contact_tangential_damping / n_points;
+  P.mu_s = config.friction_static;
+  P.mu_d = config.friction_dynamic;
+  P.mu_v = config.friction_viscous;
+  P.damping_cap = config.damping_mode_torque_cap_Nm;
+  P.limit = m.limits;
+  P.pelvis = robot.baseBody();
+  const char* sole_names[2] = {"l_sole", "r_sole"};
+  const char* ft_names[2] = {"l_foot_ft", "r_foot_ft"};
+  for (int side = 0; side < 2; ++side) {
+    SoleContact& sole = P.soles[static_cast<std::size_t>(side)];
+    const SimbodyFrame f = robot.frame(sole_names[side]);
+    sole.body = f.body;
+    for (int ix = 0; ix < config.contact_points_x; ++ix)
+      for (int iy = 0; iy < config.contact_points_y; ++iy) {
+        const double x = config.sole_length_m * (static_cast<double>(ix) / (config.contact_points_x - 1) - 0.5);
+        const double y = config.sole_width_m * (static_cast<double>(iy) / (config.contact_points_y - 1) - 0.5);
+        sole.station.push_back(f.X_BF * Vec3(x, y, 0.0));
+      }
+    sole.anchor.assign(sole.station.size(), SimTK::Vec2(0.0));
+    sole.sliding.assign(sole.station.size(), 0);
+    m.ft_body[static_cast<std::size_t>(side)] = robot.frame(ft_names[side]).body;
+  }
+  m.imu_body = robot.frame("imu").body;
+  for (int k = 0; k < kNJ; ++k) {
+    P.u_index[static_cast<std::size_t>(k)] = robot.simbodyUIndex(6 + k);
+    m.q_index[static_cast<std::size_t>(k)] = robot.simbodyQIndexOfJoint(k);
+  }
+  m.penetration = std::pow(0.5 * m.mass * kGravity / config.contact_stiffness, 2.0 / 3.0);
+
+  m.integ.reset(makeIntegrator(config.integrator, robot.system()));
+  m.integ->setAccuracy(config.integrator_accuracy);
+  m.integ->setMaximumStepSize(config.control_period_s);
+  m.integ->setAllowInterpolation(false);  // stop exactly at each control period
+  m.history.resize(static_cast<std::size_t>(config.sensor_latency_cycles) + 1);
+
+  // A standing default: q = 0 puts both soles flat.
+  reset(JointVector::Zero());
+}
+
+SimbodyPlant::~SimbodyPlant() = default;
+
+void SimbodyPlant::reset(const JointVector& q_rad) {
+  Impl& m = *impl_;
+  require(q_rad.allFinite(), "reset(): the joint posture has a non-finite value");
+  SimbodyRobot& robot = *m.robot;
+  const Eigen::VectorXd q = q_rad;
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(kNJ);
+  const SimbodyRobot::Vector6d no_twist = SimbodyRobot::Vector6d::Zero();
+  robot.setState(Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity(), q, no_twist, zero);
+  const FramePose l = robot.framePose("l_sole"), r = robot.framePose("r_sole");
+  for (const FramePose* sole : {&l, &r}) {
+    const double tilt = std::acos(std::clamp(sole->rotation(2, 2), -1.0, 1.0));
+    require(tilt <= 0.01, "reset(): this posture tilts a sole by " + std::to_string(tilt) +
+                              " rad against the ground (at most 0.01 rad with the pelvis upright)");
+  }
+  const double dz = l.translation.z() - r.translation.z();
+  require(std::abs(dz) <= 1e-3, "reset(): this posture puts the soles " + std::to_string(dz) +
+                                    " m apart in height (at most 1 mm with the pelvis upright)");
+  const Eigen::Vector3d mid = 0.5 * (l.translation + r.translation);
+  const Eigen::Vector3d base(-mid.x(), -mid.y(), -mid.z() - m.penetration);
+  robot.setState(base, Eigen::Quaterniond::Identity(), q, no_twist, zero);
+
+  ForceParams& P = m.params;
+  for (SoleContact& sole : P.soles) {
+    const MobilizedBody& body = robot.matter().getMobilizedBody(sole.body);
+    for (std::size_t i = 0; i < sole.station.size(); ++i) {
+      const Vec3 p = body.findStationLocationInGround(robot.state(), sole.station[i]);
+      sole.anchor[i] = SimTK::Vec2(p[0], p[1]);
+      sole.sliding[i] = 0;
+    }
+  }
+  P.mode.fill(wbc::JointMode::kDisabled);
+  P.valid.fill(true);
+  P.torque.setZero();
+  P.damping.setZero();
+  P.push_force_G = Vec3(0.0);
+  P.push_offset_B = Vec3(0.0);
+
+  robot.state().setTime(0.0);
+  m.integ->initialize(robot.state());
+  m.integ->resetAllStatistics();
+  m.steps = 0;
+  m.stats = PlantStats{};
+  m.rng.seed(m.cfg.noise_seed);
+  m.normal.reset();
+  // Before t = 0 the sensors report the t = 0 measurement (each with its own noise).
+  for (std::size_t i = 0; i < m.history.size(); ++i) m.measure(m.state(), m.history[i]);
+  m.head = m.history.size() - 1;
+  m.output = m.history[0];
+  m.initialized = true;
+}
+
+void SimbodyPlant::setCommand(const Command& command) {
+  ForceParams& P = impl_->params;
+  for (int k = 0; k < kNJ; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    const wbc::JointMode mode = command.mode[kk];
+    bool ok = true;
+    if (mode != wbc::JointMode::kDisabled && mode != wbc::JointMode::kTorque && mode != wbc::JointMode::kDamping) {
+      ++impl_->rejected;
+      ok = false;
+    }
+    if (!std::isfinite(command.torque_Nm[k])) {
+      ++impl_->rejected;
+      ok = false;
+    }
+    if (!std::isfinite(command.damping_Nm_s_per_rad[k]) || command.damping_Nm_s_per_rad[k] < 0.0) {
+      ++impl_->rejected;
+      ok = false;
+    }
+    P.valid[kk] = ok;
+    P.mode[kk] = ok ? mode : wbc::JointMode::kDisabled;
+    P.torque[k] = ok ? command.torque_Nm[k] : 0.0;
+    P.damping[k] = ok ? command.damping_Nm_s_per_rad[k] : 0.0;
+  }
+}
+
+void SimbodyPlant::step() {
+  Impl& m = *impl_;
+  // Friction anchors move between periods; the command or the push may have changed.
+  m.updateAnchors(m.state());
+  SimTK::State& s = m.integ->updAdvancedState();
+  s.invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
+  m.integ->reinitialize(SimTK::Stage::Dynamics, false);
+  const double t_next = static_cast<double>(m.steps + 1) * m.cfg.control_period_s;
+  try {
+    while (m.integ->getTime() < t_next) {
+      const SimTK::Integrator::SuccessfulStepStatus status = m.integ->stepTo(t_next);
+      if (status == SimTK::Integrator::EndOfSimulation)
+        throw std::runtime_error("the integrator ended the simulation");
+    }
+  } catch (const std::exception& e) {
+    throw std::runtime_error(std::string("SimbodyPlant::step at t = ") + std::to_string(m.integ->getTime()) +
+                             " s: integration failed: " + e.what());
+  }
+  ++m.steps;
+  m.stats.steps = m.steps;
+  m.stats.integrator_steps = static_cast<std::uint64_t>(m.integ->getNumStepsTaken());
+  m.stats.integrator_attempts = static_cast<std::uint64_t>(m.integ->getNumStepsAttempted());
+  m.publish();
+}
+
+const SimbodyPlant::Snapshot& SimbodyPlant::sensors() const { return impl_->output; }
+
+void SimbodyPlant::setExternalForce(const Eigen::Vector3d& force_W, const Eigen::Vector3d& point_offset_base) {
+  require(force_W.allFinite() && point_offset_base.allFinite(), "setExternalForce(): non-finite force or offset");
+  impl_->params.push_force_G = toVec3(force_W);
+  impl_->params.push_offset_B = toVec3(point_offset_base);
+}
+
+GroundTruth SimbodyPlant::truth() const {
+  const Impl& m = *impl_;
+  const SimTK::State& s = m.state();
+  const SimbodyRobot& robot = *m.robot;
+  GroundTruth t;
+  t.time_s = s.getTime();
+  const SimTK::Vec7& bq = robot.baseMobilizer().getQ(s);
+  t.base_orientation_W = Eigen::Quaterniond(bq[0], bq[1], bq[2], bq[3]).normalized();
+  t.base_position_W = Eigen::Vector3d(bq[4], bq[5], bq[6]);
+  const SimTK::Vec6& bu = robot.baseMobilizer().getU(s);
+  t.base_twist_W << bu[3], bu[4], bu[5], bu[0], bu[1], bu[2];
+  t.com_W = toEigen(m.matter().calcSystemMassCenterLocationInGround(s));
+  t.com_velocity_W = toEigen(m.matter().calcSystemMassCenterVelocityInGround(s));
+  t.mass_kg = m.mass;
+  const SimTK::Vector& q = s.getQ();
+  const SimTK::Vector& u = s.getU();
+  for (int k = 0; k < kNJ; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    const double qd = u[m.params.u_index[kk]];
+    t.joint_position_rad[k] = q[m.q_index[kk]];
+    t.joint_velocity_rad_s[k] = qd;
+    t.applied_torque_Nm[k] = jointTorque(m.params, k, qd);
+  }
+  for (int side = 0; side < 2; ++side) {
+    const auto ss = static_cast<std::size_t>(side);
+    Vec3 f, mo;
+    bool touching = false;
+    int slipping = 0;
+    m.soleWrench(s, side, f, mo, touching, slipping);
+    const MobilizedBody& sole = m.matter().getMobilizedBody(m.params.soles[ss].body);
+    const SimTK::Transform& X = sole.getBodyTransform(s);
+    t.foot_wrench_W[ss] << f[0], f[1], f[2], mo[0], mo[1], mo[2];
+    t.foot_in_contact[ss] = touching;
+    t.slipping_points[ss] = slipping;
+    t.sole_position_W[ss] = toEigen(X.p());
+    t.sole_orientation_W[ss] = Eigen::Quaterniond(toEigen(X.R()));
+    const Eigen::Vector3d o = toEigen(X.p());
+    if (f[2] >= kCopMinForceN) {
+      // The point p on z = 0 about which the moment has no x, y part: M_p = M_o + (o - p) x F.
+      const double dx = (o.z() * f[0] + mo[1]) / f[2];
+      const double dy = (o.z() * f[1] - mo[0]) / f[2];
+      t.foot_cop_W[ss] = Eigen::Vector3d(o.x() - dx, o.y() - dy, 0.0);
+    } else {
+      t.foot_cop_W[ss] = Eigen::Vector3d(o.x(), o.y(), 0.0);
+    }
+  }
+  return t;
+}
+
+double SimbodyPlant::time_s() const { return impl_->state().getTime(); }
+const SimbodyPlant::JointVector& SimbodyPlant::torqueLimits() const { return impl_->limits; }
+std::uint64_t SimbodyPlant::rejectedCommandValues() const { return impl_->rejected; }
+std::uint64_t SimbodyPlant::timeNs() const { return impl_->steps * impl_->period_ns; }
+std::uint64_t SimbodyPlant::controlPeriodNs() const { return impl_->period_ns; }
+const PlantConfig& SimbodyPlant::config() const { return impl_->cfg; }
+const PlantStats& SimbodyPlant::stats() const { return impl_->stats; }
+double SimbodyPlant::totalMass() const { return impl_->mass; }
+double SimbodyPlant::staticPenetration() const { return impl_->penetration; }
+
+SimbodyPlant::Command jointPdCommand(const SimbodyPlant::Snapshot& sensors, const SimbodyPlant::JointVector& q_ref,
+                                     const SimbodyPlant::JointVector& kp, const SimbodyPlant::JointVector& kd) {
+  SimbodyPlant::Command c;
+  c.sequence = sensors.sequence;
+  c.mode.fill(wbc::JointMode::kTorque);
+  c.torque_Nm = kp.cwiseProduct(q_ref - sensors.joints.position_rad);
+  c.damping_Nm_s_per_rad = kd;
+  return c;
+}
+
+SimbodyPlant::JointVector standingPosture() {
+  SimbodyPlant::JointVector q = SimbodyPlant::JointVector::Zero();
+  for (int leg = 0; leg < 2; ++leg) {
+    q[6 * leg + 2] = -0.25;  // hip pitch
+    q[6 * leg + 3] = 0.5;    // knee
+    q[6 * leg + 4] = -0.25;  // ankle pitch
+  }
+  q[16] = -0.5;  // r_elbow
+  q[22] = -0.5;  // l_elbow
+  return q;
+}
+
+void stiffHoldGains(SimbodyPlant::JointVector& kp, SimbodyPlant::JointVector& kd) {
+  // Per leg: hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll. The ankle dampings
+  // are kept low on purpose: the foot's inertia about the ankle axes is only ~0.01 kg m^2, and
+  // kd / I sets the stiffest mode the (explicit) integrator has to resolve.
+  const double leg_kp[6] = {300.0, 2000.0, 2000.0, 2000.0, 1000.0, 1000.0};
+  const double leg_kd[6] = {10.0, 30.0, 30.0, 30.0, 10.0, 5.0};
+  // Per arm: shoulder pitch, roll, yaw, elbow, wrist roll, wrist pitch.
+  const double arm_kp[6] = {300.0, 300.0, 100.0, 200.0, 30.0, 30.0};
+  const double arm_kd[6] = {5.0, 5.0, 2.0, 3.0, 0.5, 0.5};
+  for (int i = 0; i < 6; ++i) {
+    kp[i] = kp[6 + i] = leg_kp[i];
+    kd[i] = kd[6 + i] = leg_kd[i];
+    kp[13 + i] = kp[19 + i] = arm_kp[i];
+    kd[13 + i] = kd[19 + i] = arm_kd[i];
+  }
+  kp[12] = 1000.0;  // torso yaw
+  kd[12] = 20.0;
+}
+
+}  // namespace wbc::sim

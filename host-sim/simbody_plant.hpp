@@ -1,0 +1,175 @@
+#pragma once
+/// wbc::sim::SimbodyPlant: the simulated TORO-like robot the controller is closed around.
+///
+/// Host only: allocates and throws. Built on SimbodyRobot (the URDF -> Simbody tree with the
+/// core <-> Simbody coordinate mapping, simbody_robot.hpp), plus
+///   * joint actuation: one Simbody Force::Custom applying, per joint, the JointMode law
+///     (kTorque: tau = torque - damping qdot; kDamping: -damping qdot capped at
+///     damping_mode_torque_cap_Nm; kDisabled: 0), then |tau| <= the URDF effort limit. The
+///     command is held (ZOH) for one control period; the damping term is evaluated
+///     continuously inside the integrator, like a drive's inner loop;
+///   * compliant foot-ground contact: a grid of contact points on each sole rectangle against
+///     the ground half-space z = 0, Hunt-Crossley normal force and an elasto-plastic
+///     (stick-spring + Coulomb slider) tangential force, which does not creep under a load
+///     below the friction limit (docs/simulator.md gives the model and the numbers);
+///   * an external force on the pelvis (pushes);
+///   * sensors as a real robot measures them, with optional Gaussian noise and latency.
+///
+/// Frames and conventions are the core's: World W is z up with gravity -z, twists are
+/// (linear; angular), wrenches (force; moment), joints in toro_like::kJointNames order.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "wbc/core/io_types.hpp"
+
+namespace wbc::sim {
+
+/// The Simbody integrator a plant uses. All are explicit; the two Runge-Kutta ones have
+/// error control (PlantConfig::integrator_accuracy), SemiExplicitEuler2 also does.
+enum class PlantIntegrator : std::uint8_t {
+  kRungeKuttaMerson = 0,    ///< 4th order, 5 stages, error controlled
+  kRungeKutta3 = 1,         ///< 3rd order, 3 stages, error controlled (the default: fastest here)
+  kSemiExplicitEuler2 = 2,  ///< 1st/2nd order symplectic-like, error controlled
+};
+
+struct PlantConfig {
+  std::string urdf_path;           ///< required; e.g. WBC_SOURCE_DIR "/models/toro_like.urdf"
+  double control_period_s = 1e-3;  ///< one step() = one control period, command held (ZOH)
+
+  // ---- compliant foot-ground contact (see docs/simulator.md) -----------------------------
+  /// Hunt-Crossley stiffness of one whole sole, N/m^1.5: a sole pressed flat by delta carries
+  /// contact_stiffness * delta^1.5 (spread evenly over its contact points). 3e7 gives a
+  /// static penetration of 0.5 mm under half the robot's weight (rubber-padded sole).
+  double contact_stiffness = 3.0e7;
+  /// Hunt-Crossley dissipation c, s/m: f_n = k delta^1.5 (1 + 1.5 c delta_dot). c = 2 s/m
+  /// is a coefficient of restitution of about 1 - c v = 0.6 for a 0.2 m/s touchdown.
+  double contact_dissipation = 2.0;
+  double friction_static = 0.9, friction_dynamic = 0.8;
+  /// Viscous friction coefficient, s/m: the slip limit is (mu + friction_viscous |v_t|) f_n.
+  double friction_viscous = 0.0;
+  /// Tangential (shear) stiffness of one whole sole, N/m, of the stick spring between each
+  /// contact point and its ground anchor; and its damping, N s/m (whole sole).
+  double contact_tangential_stiffness = 1.0e6;
+  double contact_tangential_damping = 1.0e3;
+  /// Contact points per sole: a grid of points_x (along the sole's x, 0.22 m) by points_y
+  /// (along y, 0.12 m), corners included. At least 2 x 2.
+  int contact_points_x = 5, contact_points_y = 3;
+  /// Sole rectangle (m), centred on the l_sole / r_sole frame origin, in its x-y plane.
+  double sole_length_m = 0.22, sole_width_m = 0.12;
+
+  // ---- integration ----------------------------------------------------------------------
+  PlantIntegrator integrator = PlantIntegrator::kRungeKutta3;
+  double integrator_accuracy = 1e-3;  ///< Simbody integrator accuracy (relative, weighted)
+
+  // ---- sensors: Gaussian noise sigmas (0 = none) and latency in control periods -----------
+  double joint_position_noise_rad = 0, joint_velocity_noise_rad_s = 0, joint_torque_noise_Nm = 0;
+  double imu_orientation_noise_rad = 0, imu_gyro_noise_rad_s = 0, imu_accel_noise_m_s2 = 0;
+  double ft_force_noise_N = 0, ft_moment_noise_Nm = 0;
+  int sensor_latency_cycles = 0;
+  std::uint32_t noise_seed = 1;
+
+  double damping_mode_torque_cap_Nm = 20.0;  ///< cap in JointMode::kDamping
+};
+
+/// EVALUATION ONLY: never given to the controller.
+struct GroundTruth {
+  double time_s = 0.0;
+  Eigen::Vector3d base_position_W = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond base_orientation_W = Eigen::Quaterniond::Identity();
+  Eigen::Matrix<double, 6, 1> base_twist_W = Eigen::Matrix<double, 6, 1>::Zero();  ///< (linear, angular) in W at the base origin
+  Eigen::Vector3d com_W = Eigen::Vector3d::Zero(), com_velocity_W = Eigen::Vector3d::Zero();
+  double mass_kg = 0.0;
+  /// [0] = left, [1] = right: the wrench the ground applies to the foot, (force; moment about
+  /// that sole frame's origin), in W.
+  std::array<Eigen::Matrix<double, 6, 1>, 2> foot_wrench_W{};
+  /// Centre of pressure on the ground plane z = 0; the sole origin projected on the ground
+  /// when the foot carries less than 1 N (then foot_in_contact may still be true).
+  std::array<Eigen::Vector3d, 2> foot_cop_W{};
+  std::array<bool, 2> foot_in_contact{};  ///< any contact point of that sole below z = 0
+  std::array<Eigen::Vector3d, 2> sole_position_W{};
+  Eigen::Matrix<double, 25, 1> applied_torque_Nm = Eigen::Matrix<double, 25, 1>::Zero();  ///< after mode handling and torque limits
+  // ---- additions -----------------------------------------------------------------------
+  Eigen::Matrix<double, 25, 1> joint_position_rad = Eigen::Matrix<double, 25, 1>::Zero();
+  Eigen::Matrix<double, 25, 1> joint_velocity_rad_s = Eigen::Matrix<double, 25, 1>::Zero();
+  std::array<Eigen::Quaterniond, 2> sole_orientation_W{};
+  /// Contact points of each sole currently slipping (their friction is at the Coulomb limit).
+  std::array<int, 2> slipping_points{};
+};
+
+/// Integrator work counters since the last reset().
+struct PlantStats {
+  std::uint64_t steps = 0;                ///< control periods simulated
+  std::uint64_t integrator_steps = 0;     ///< internal integrator steps taken
+  std::uint64_t integrator_attempts = 0;  ///< including rejected (error-test-failed) attempts
+};
+
+class SimbodyPlant {
+ public:
+  static constexpr int kNumJoints = 25, kNumFt = 2;  ///< ft[0] left foot, ft[1] right foot
+  using Snapshot = wbc::SensorSnapshot<25, 2>;
+  using Command = wbc::JointCommand<25>;
+  using JointVector = Eigen::Matrix<double, 25, 1>;
+
+  /// Throws std::invalid_argument with a clear message on a bad config (including a URDF
+  /// that cannot be read or lacks a joint or frame of toro_like's description).
+  explicit SimbodyPlant(const PlantConfig& config);
+  ~SimbodyPlant();
+  SimbodyPlant(const SimbodyPlant&) = delete;
+  SimbodyPlant& operator=(const SimbodyPlant&) = delete;
+
+  /// Joint posture q (core joint order), pelvis upright, yaw 0; robot placed so both soles are
+  /// flat on the ground z = 0 (at the static penetration of half the weight each, so it starts
+  /// near equilibrium), x/y centred between the two sole centres; zero velocity; t = 0.
+  /// Also clears the command (all joints kDisabled), the external force, the sensor history
+  /// and the stats; re-seeds the noise. Throws std::invalid_argument if q is not finite or
+  /// the posture does not put both soles flat (tilt > 0.01 rad) at one height (within 1 mm).
+  void reset(const JointVector& q_rad);
+  /// ZOH until the next setCommand. A non-finite torque or damping, a negative damping or an
+  /// unknown mode: that joint gets zero torque and rejectedCommandValues() counts it.
+  void setCommand(const Command& command);
+  /// Advances one control period. Throws std::runtime_error if the integrator fails.
+  void step();
+  /// What the sensors measured (noise, latency) at the current time.
+  const Snapshot& sensors() const;
+  /// On the pelvis body, at point_offset_base (pelvis frame) from its origin; held until
+  /// changed; zero to clear. Throws std::invalid_argument on non-finite input.
+  void setExternalForce(const Eigen::Vector3d& force_W,
+                        const Eigen::Vector3d& point_offset_base = Eigen::Vector3d::Zero());
+  GroundTruth truth() const;
+  double time_s() const;
+  const JointVector& torqueLimits() const;  ///< from the URDF effort limits
+  std::uint64_t rejectedCommandValues() const;
+
+  // ---- additions -----------------------------------------------------------------------
+  /// Time in ns as an exact integer: steps * control period (for clocks).
+  std::uint64_t timeNs() const;
+  std::uint64_t controlPeriodNs() const;
+  const PlantConfig& config() const;
+  const PlantStats& stats() const;
+  double totalMass() const;
+  /// Static sole penetration used by reset() (m): half the weight on a flat sole.
+  double staticPenetration() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// ---- helpers for tests, scenarios and benchmarks (additions) ------------------------------
+/// A joint-space PD hold from measurements: every joint kTorque with
+/// torque = kp (q_ref - q_measured) and damping = kd (the plant applies -kd qdot continuously).
+SimbodyPlant::Command jointPdCommand(const SimbodyPlant::Snapshot& sensors, const SimbodyPlant::JointVector& q_ref,
+                                     const SimbodyPlant::JointVector& kp, const SimbodyPlant::JointVector& kd);
+/// A crouched double-support posture with flat soles: hip pitch -0.25, knee 0.5, ankle pitch
+/// -0.25 rad per leg, elbows -0.5 rad, all else 0.
+SimbodyPlant::JointVector standingPosture();
+/// Stiff joint PD gains that hold standingPosture() on the ground: hip roll/pitch and knee
+/// 2000 N m/rad, 30 N m s/rad; ankles 1000 with low damping (10 pitch, 5 roll); hip yaw
+/// 300/10; torso 1000/20; arms 100-300 and 2-5; wrists 30/0.5.
+void stiffHoldGains(SimbodyPlant::JointVector& kp, SimbodyPlant::JointVector& kd);
+
+}  // namespace wbc::sim
