@@ -646,11 +646,12 @@ SimbodyPlant::JointVector standingPosture() {
 }
 
 void stiffHoldGains(SimbodyPlant::JointVector& kp, SimbodyPlant::JointVector& kd) {
-  // Per leg: hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll. The ankle dampings
-  // are kept low on purpose: the foot's inertia about the ankle axes is only ~0.01 kg m^2, and
-  // kd / I sets the stiffest mode the (explicit) integrator has to resolve.
+  // Per leg: hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll. The ankle pitch
+  // damping damps the whole-body sway on the ankle stiffness (~4.6 rad/s); it cannot be much
+  // higher cheaply: the foot's inertia about the ankle axes is only ~0.01 kg m^2 and kd / I is
+  // the stiffest mode the explicit integrator has to resolve (kd 60 -> ~2 steps per 1 ms).
   const double leg_kp[6] = {300.0, 2000.0, 2000.0, 2000.0, 1000.0, 1000.0};
-  const double leg_kd[6] = {10.0, 30.0, 30.0, 30.0, 10.0, 5.0};
+  const double leg_kd[6] = {10.0, 30.0, 30.0, 30.0, 60.0, 5.0};
   // Per arm: shoulder pitch, roll, yaw, elbow, wrist roll, wrist pitch.
   const double arm_kp[6] = {300.0, 300.0, 100.0, 200.0, 30.0, 30.0};
   const double arm_kd[6] = {5.0, 5.0, 2.0, 3.0, 0.5, 0.5};

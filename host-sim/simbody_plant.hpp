@@ -168,7 +168,7 @@ SimbodyPlant::Command jointPdCommand(const SimbodyPlant::Snapshot& sensors, cons
 /// -0.25 rad per leg, elbows -0.5 rad, all else 0.
 SimbodyPlant::JointVector standingPosture();
 /// Stiff joint PD gains that hold standingPosture() on the ground: hip roll/pitch and knee
-/// 2000 N m/rad, 30 N m s/rad; ankles 1000 with low damping (10 pitch, 5 roll); hip yaw
+/// 2000 N m/rad, 30 N m s/rad; ankles 1000 with damping 60 (pitch) and 5 (roll); hip yaw
 /// 300/10; torso 1000/20; arms 100-300 and 2-5; wrists 30/0.5.
 void stiffHoldGains(SimbodyPlant::JointVector& kp, SimbodyPlant::JointVector& kd);
 

@@ -25,6 +25,20 @@ if(TARGET wbc_simbody_robot)
 endif()
 # ---- END test_simbody_crosscheck ---------------------------------------------------------
 
+# ---- BEGIN test_simbody_plant (host-sim; owner: simulator) ----------------------------------
+# The simulated robot: standing, sensor conventions, drives, ZOH, latency, noise, pushes,
+# friction, bad input and the HAL devices over it.
+if(TARGET wbc_simbody_plant)
+  add_executable(test_simbody_plant test_simbody_plant.cpp ../core/doctest_main.cpp)
+  target_link_libraries(test_simbody_plant PRIVATE wbc_simbody_plant)
+  target_compile_definitions(test_simbody_plant PRIVATE
+    WBC_TORO_URDF="${PROJECT_SOURCE_DIR}/models/toro_like.urdf")
+  target_compile_options(test_simbody_plant PRIVATE -Wall -Wextra -Werror)
+  add_test(NAME test_simbody_plant COMMAND test_simbody_plant)
+  set_tests_properties(test_simbody_plant PROPERTIES LABELS "host;simbody")
+endif()
+# ---- END test_simbody_plant ----------------------------------------------------------------
+
 # urdfdom's parser leaks a little (inside liburdfdom_model); keep LeakSanitizer on for our code.
 get_property(wbc_host_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${wbc_host_tests} PROPERTIES
