@@ -18,6 +18,7 @@ add_library(wbc_core STATIC
   src/status.cpp
   src/model_builder.cpp
   src/toro_like.cpp
+  src/balance_config.cpp
   ${WBC_GENERATED_URDF_HEADER})
 target_include_directories(wbc_core PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include

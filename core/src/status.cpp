@@ -11,6 +11,11 @@ const char* describe(Status status) {
     case Status::kModelNotInitialized: return "model not initialised";
     case Status::kKinematicsNotComputed: return "forward kinematics not computed";
     case Status::kSingular: return "singular matrix";
+    case Status::kNoStanceContact: return "no stance foot for the state estimate";
+    case Status::kNotConfigured: return "controller not configured";
+    case Status::kNotActive: return "controller not active";
+    case Status::kInvalidConfig: return "invalid controller configuration";
+    case Status::kSafeMode: return "safe mode (joint damping) latched";
   }
   return "unknown status";
 }

@@ -21,3 +21,10 @@ if(NOT CMAKE_CROSSCOMPILING)
   wbc_add_core_test(test_active_set_qp test_active_set_qp.cpp alloc_counter.cpp)
   target_compile_options(test_active_set_qp PRIVATE -include ${CMAKE_CURRENT_SOURCE_DIR}/eigen_assert_hook.hpp)
 endif()
+
+# Balancing controller (issue 3): compliances, QP wrench distribution, feedforward, controller.
+wbc_add_core_test(test_control_compliance test_control_compliance.cpp)
+wbc_add_core_test(test_wrench_distribution test_wrench_distribution.cpp)
+wbc_add_core_test(test_feedforward test_feedforward.cpp)
+wbc_add_core_test(test_balance_controller test_balance_controller.cpp alloc_counter.cpp)
+target_compile_options(test_balance_controller PRIVATE -include ${CMAKE_CURRENT_SOURCE_DIR}/eigen_assert_hook.hpp)

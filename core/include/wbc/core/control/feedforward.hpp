@@ -1,0 +1,99 @@
+#pragma once
+/// Feedforward terms F_ff (eq. 12) and tau_ff (eq. 13), evaluated exactly.
+///
+/// With the task coordinates v = (v_1..v_NE) of eq. (2) completed by the null-space coordinate
+/// v_n = Z qdot (Z selects the null-space joints, so J_ext = [J; Z] is square, eq. 3):
+///   T^-1 = [[I, 0], [-J_ext^-1 Ad_ext, J_ext^-1]],  Ad_ext = [Ad; 0],  dZ/dt = 0.
+/// For the desired motion (v_c^d, v^d, v_n^d = 0) let
+///   u  = T^-1 (v_c^d; v^d)            = (v_c^d; qdot^d),   J_ext qdot^d = (v^d - Ad v_c^d; 0)
+///   a  = T^-1 (d/dt v^d) - T^-1 Tdot u = (vdot_c^d; qddot^d),
+///        J_ext qddot^d = (vdot^d - Ad vdot_c^d - Addot v_c^d - Jdot qdot^d; 0)
+/// (using d/dt T^-1 = -T^-1 Tdot T^-1). Then Lambda vdot^d + mu v^d = T^-T b with
+///   b = M a + C(q, qdot) u     (M, C of eq. 1: CoM coordinates; C multiplies the DESIRED u),
+/// and because T^-T = [[I, -Ad_ext^T J_ext^-T], [0, J_ext^-T]]:
+///   F_ff  = (Lambda_1 + Ad^T Lambda_2) vdot^d + (mu_1 + Ad^T mu_2) v^d = b_c   (first 6 rows),
+///   tau_ff = J_ext^T (Lambda_2 vdot^d + mu_2 v^d)                          = b_q   (joint rows).
+/// So Lambda and mu enter in full, but are never formed: one LU of J_ext and two solves
+/// (tests/core/test_feedforward.cpp forms them densely and checks eqs. 12-13 against this).
+/// With the dual-arm coordinates of eq. (6) the same holds with T~ T in place of T.
+#include <array>
+
+#include <Eigen/LU>
+
+#include "wbc/core/data.hpp"
+#include "wbc/core/status.hpp"
+
+namespace wbc::control {
+
+template <int NJ, int NE>
+struct FeedforwardInput {
+  static constexpr int kNz = NJ - 6 * NE;
+  std::array<int, NE> frames{};      ///< task frames, in row order
+  std::array<int, kNz> null_joints{};
+  Vector6 com_twist_W = Vector6::Zero();          ///< v_c^d
+  Vector6 com_acceleration_W = Vector6::Zero();   ///< d/dt v_c^d
+  std::array<Vector6, NE> twist_W{};              ///< v_i^d (0 for standing feet)
+  std::array<Vector6, NE> acceleration_W{};       ///< d/dt v_i^d
+};
+
+template <int NJ, int NE>
+class Feedforward {
+ public:
+  static constexpr int kNz = NJ - 6 * NE;
+  static_assert(kNz >= 1, "Feedforward: needs a null-space coordinate");
+
+  /// Needs computeAllTerms (with the task frames). On kSingular, F_ff = 0 and tau_ff = 0.
+  template <int NF>
+  Status compute(const Data<NJ, NF>& data, const FeedforwardInput<NJ, NE>& in, Vector6& F_ff, VectorN<NJ>& tau_ff) {
+    for (int i = 0; i < NE; ++i) {
+      const auto f = static_cast<std::size_t>(in.frames[static_cast<std::size_t>(i)]);
+      J_ext_.template middleRows<6>(6 * i) = data.frame_joint_jacobian_com[f];
+    }
+    for (int k = 0; k < kNz; ++k) {
+      J_ext_.row(6 * NE + k).setZero();
+      J_ext_(6 * NE + k, in.null_joints[static_cast<std::size_t>(k)]) = 1.0;
+    }
+    lu_.compute(J_ext_);
+    // Pivot ratio of the partial-pivoting LU as the singularity test (cheap; a rank-deficient
+    // [J; Z] gives a (near) zero pivot).
+    const auto pivots = lu_.matrixLU().diagonal().cwiseAbs();
+    if (!(pivots.minCoeff() > 1e-10 * pivots.maxCoeff())) {
+      F_ff.setZero();
+      tau_ff.setZero();
+      return Status::kSingular;
+    }
+    VectorN<NJ> rhs = VectorN<NJ>::Zero();
+    for (int i = 0; i < NE; ++i) {
+      const auto f = static_cast<std::size_t>(in.frames[static_cast<std::size_t>(i)]);
+      rhs.template segment<6>(6 * i) = in.twist_W[static_cast<std::size_t>(i)] - data.frame_adjoint_com[f] * in.com_twist_W;
+    }
+    const VectorN<NJ> qdot_d = lu_.solve(rhs);
+    rhs.setZero();
+    for (int i = 0; i < NE; ++i) {
+      const auto f = static_cast<std::size_t>(in.frames[static_cast<std::size_t>(i)]);
+      rhs.template segment<6>(6 * i) = in.acceleration_W[static_cast<std::size_t>(i)] -
+                                       data.frame_adjoint_com[f] * in.com_acceleration_W -
+                                       data.frame_adjoint_com_dot[f] * in.com_twist_W -
+                                       data.frame_joint_jacobian_com_dot[f] * qdot_d;
+    }
+    const VectorN<NJ> qddot_d = lu_.solve(rhs);
+    VectorN<6 + NJ> u, a;
+    u << in.com_twist_W, qdot_d;
+    a << in.com_acceleration_W, qddot_d;
+    VectorN<6 + NJ> b;
+    b.noalias() = data.mass_matrix_com * a;
+    b.noalias() += data.coriolis_matrix_com * u;
+    F_ff = b.template head<6>();
+    tau_ff = b.template tail<NJ>();
+    return Status::kOk;
+  }
+
+  /// The last J_ext = [J; Z] (for the tests and the null-space checks).
+  const MatrixRC<NJ, NJ>& extendedJacobian() const { return J_ext_; }
+
+ private:
+  MatrixRC<NJ, NJ> J_ext_ = MatrixRC<NJ, NJ>::Zero();
+  Eigen::PartialPivLU<MatrixRC<NJ, NJ>> lu_{};
+};
+
+}  // namespace wbc::control

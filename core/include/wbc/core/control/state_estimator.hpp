@@ -1,0 +1,153 @@
+#pragma once
+/// State estimation from what a real robot measures (never simulator ground truth):
+///  * base orientation and angular velocity from the IMU: R_W_base = R_W_imu R_base_imu(q)^T,
+///    w_b = R_W_imu w_imu - R_W_base w_rel(q, qdot), with the IMU's placement relative to the
+///    base from FK (it may sit on the torso, beyond the torso joint);
+///  * base position and linear velocity from leg kinematics with the stance feet held fixed:
+///    with the base placed at the origin, FK gives each stance foot's position p_f0 and velocity
+///    v_f0; a foot anchored at a_f then gives x_b = a_f - p_f0 and xdot_b = -v_f0. Several
+///    stance feet are averaged.
+/// A foot is in stance when it is in the balancing set and its F/T sensor's normal force (along
+/// the foot frame's z) exceeds the threshold (hysteresis: leaves below half of it). A foot
+/// without an F/T sensor is in stance whenever it balances. A foot that touches down is
+/// anchored where the estimate puts it, so the estimate does not jump. The first update
+/// defines the odometry frame: stance feet centred at x = y = 0, the lowest one at z = 0,
+/// yaw from the IMU.
+#include <array>
+
+#include "wbc/core/control/balance_config.hpp"
+#include "wbc/core/io_types.hpp"
+#include "wbc/core/kinematics.hpp"
+
+namespace wbc::control {
+
+template <int NE>
+struct EstimatorInfo {
+  std::array<bool, NE> in_stance{};
+  std::array<double, NE> normal_force_N{};  ///< from the F/T sensor, along the foot frame z
+  int num_stance = 0;
+  bool dead_reckoning = false;  ///< no stance foot: the base moved on its last velocity
+};
+
+template <int NJ, int NF, int NE, int NFT>
+class LegOdometry {
+ public:
+  void reset() {
+    initialized_ = false;
+    anchored_.fill(false);
+    stance_.fill(false);
+  }
+
+  /// out receives the full robot state. scratch is a Data the FK pass may overwrite.
+  /// The snapshot must have been validated (finite, unit IMU quaternion).
+  Status update(const Model<NJ, NF>& model, const BalanceConfig<NJ, NE>& config,
+                const std::array<bool, NE>& balancing, const SensorSnapshot<NJ, NFT>& s, double dt_s,
+                Data<NJ, NF>& scratch, RobotState<NJ>& out, EstimatorInfo<NE>& info) {
+    // IMU placement relative to the base at this posture (the IMU may sit beyond joints, e.g.
+    // on the torso): FK with the base at identity and at rest gives R_base_imu(q) and the
+    // IMU's angular velocity relative to the base.
+    const auto imu = static_cast<std::size_t>(config.imu_frame);
+    RobotState<NJ> pre;
+    pre.joint_position_rad = s.joints.position_rad;
+    pre.joint_velocity_rad_s = s.joints.velocity_rad_s;
+    Status st = forwardKinematics(model, scratch, pre);
+    if (st != Status::kOk) return st;
+    const Matrix3 R_base_imu = scratch.X_world_frame[imu].rotation;
+    const Vector3 w_rel_base = scratch.frame_twist_W[imu].template tail<3>();
+    const Matrix3 R_W_imu = s.imu.orientation_W_imu.normalized().toRotationMatrix();
+    const Matrix3 R_W_base = R_W_imu * R_base_imu.transpose();
+    pre.base_orientation_W = Quaternion(R_W_base).normalized();
+    pre.base_twist_W.template tail<3>() = R_W_imu * s.imu.angular_velocity_imu_rad_s - R_W_base * w_rel_base;
+    st = forwardKinematics(model, scratch, pre);
+    if (st != Status::kOk) return st;
+
+    // Stance detection.
+    for (int i = 0; i < NE; ++i) {
+      const auto ii = static_cast<std::size_t>(i);
+      const EndEffectorConfig& e = config.end_effectors[ii];
+      bool stance = balancing[ii];
+      info.normal_force_N[ii] = 0.0;
+      if (stance && e.force_torque_sensor >= 0) {
+        const Matrix3& R_sensor = scratch.X_world_frame[static_cast<std::size_t>(e.force_torque_frame)].rotation;
+        const Vector3 n_W = scratch.X_world_frame[static_cast<std::size_t>(e.frame)].rotation.col(2);
+        const Vector3 f_W = R_sensor * s.force_torque[static_cast<std::size_t>(e.force_torque_sensor)].wrench_sensor.template head<3>();
+        const double fn = n_W.dot(f_W);
+        info.normal_force_N[ii] = fn;
+        const double threshold = stance_[ii] ? 0.5 * config.contact_force_threshold_N : config.contact_force_threshold_N;
+        stance = fn > threshold;
+      }
+      stance_[ii] = stance;
+      info.in_stance[ii] = stance;
+    }
+
+    if (!initialized_) {
+      // Define the odometry frame from the current stance feet.
+      Vector3 mean = Vector3::Zero();
+      double min_z = 0.0;
+      int n = 0;
+      for (int i = 0; i < NE; ++i) {
+        if (!stance_[static_cast<std::size_t>(i)]) continue;
+        const Vector3& p = scratch.X_world_frame[static_cast<std::size_t>(config.end_effectors[static_cast<std::size_t>(i)].frame)].translation;
+        mean += p;
+        min_z = (n == 0 || p.z() < min_z) ? p.z() : min_z;
+        ++n;
+      }
+      if (n == 0) return Status::kNoStanceContact;
+      mean /= static_cast<double>(n);
+      base_position_W_ = -Vector3(mean.x(), mean.y(), min_z);
+      base_velocity_W_.setZero();
+      for (int i = 0; i < NE; ++i) {
+        const auto ii = static_cast<std::size_t>(i);
+        anchored_[ii] = stance_[ii];
+        if (stance_[ii]) anchor_W_[ii] = scratch.X_world_frame[static_cast<std::size_t>(config.end_effectors[ii].frame)].translation + base_position_W_;
+      }
+      initialized_ = true;
+    }
+
+    Vector3 pos = Vector3::Zero(), vel = Vector3::Zero();
+    int n = 0;
+    for (int i = 0; i < NE; ++i) {
+      const auto ii = static_cast<std::size_t>(i);
+      if (!stance_[ii] || !anchored_[ii]) continue;
+      const auto fi = static_cast<std::size_t>(config.end_effectors[ii].frame);
+      pos += anchor_W_[ii] - scratch.X_world_frame[fi].translation;
+      vel -= scratch.frame_twist_W[fi].template head<3>();
+      ++n;
+    }
+    info.dead_reckoning = (n == 0);
+    if (n > 0) {
+      base_position_W_ = pos / static_cast<double>(n);
+      base_velocity_W_ = vel / static_cast<double>(n);
+    } else {
+      base_position_W_ += dt_s * base_velocity_W_;
+    }
+    info.num_stance = n;
+    // Touch-down: anchor new stance feet where the estimate puts them; lift-off: release.
+    for (int i = 0; i < NE; ++i) {
+      const auto ii = static_cast<std::size_t>(i);
+      if (stance_[ii] && !anchored_[ii]) {
+        anchor_W_[ii] = scratch.X_world_frame[static_cast<std::size_t>(config.end_effectors[ii].frame)].translation + base_position_W_;
+        anchored_[ii] = true;
+      } else if (!stance_[ii]) {
+        anchored_[ii] = false;
+      }
+    }
+    out = pre;
+    out.base_position_W = base_position_W_;
+    out.base_twist_W.template head<3>() = base_velocity_W_;
+    return Status::kOk;
+  }
+
+  bool initialized() const { return initialized_; }
+  const Vector3& anchor(int i) const { return anchor_W_[static_cast<std::size_t>(i)]; }
+
+ private:
+  bool initialized_ = false;
+  std::array<bool, NE> anchored_{};
+  std::array<bool, NE> stance_{};
+  std::array<Vector3, NE> anchor_W_{};
+  Vector3 base_position_W_ = Vector3::Zero();
+  Vector3 base_velocity_W_ = Vector3::Zero();
+};
+
+}  // namespace wbc::control

@@ -1,0 +1,139 @@
+// The contact-wrench distribution QP (eq. 12): it realises a feasible CoM wrench exactly, keeps
+// every contact constraint, shares the weight of a symmetric stance evenly, returns the
+// least-violating wrenches (flagged) when the wrench is infeasible, and honours load ramps and
+// lifted feet.
+#include <random>
+
+#include "balance_fixture.hpp"
+#include "wbc/core/control/wrench_distribution.hpp"
+
+using namespace wbc;
+using namespace wbc::control;
+using namespace wbc::test;
+
+namespace {
+constexpr double kMg = 76.4 * 9.81;
+
+std::array<ContactSlot, 2> standingSlots(tl::Data& d) {
+  const tl::RobotState s = standingState();
+  (void)computeAllTerms(toroModel(), d, s);
+  std::array<ContactSlot, 2> slots{};
+  const int sole[2] = {tl::kLeftSole, tl::kRightSole};
+  for (int k = 0; k < 2; ++k) {
+    const auto f = static_cast<std::size_t>(sole[k]);
+    slots[static_cast<std::size_t>(k)].active = true;
+    slots[static_cast<std::size_t>(k)].R_W_sole = d.X_world_frame[f].rotation;
+    slots[static_cast<std::size_t>(k)].adjoint = d.frame_adjoint_com[f];
+    slots[static_cast<std::size_t>(k)].length_m = toroModel().frames[f].rectangle_length_m;
+    slots[static_cast<std::size_t>(k)].width_m = toroModel().frames[f].rectangle_width_m;
+  }
+  return slots;
+}
+
+// Worst violation of the contact constraints of one wrench (in its sole frame).
+double contactViolation(const Vector6& F, const ContactSlot& s) {
+  const Vector3 f = s.R_W_sole.transpose() * F.head<3>(), m = s.R_W_sole.transpose() * F.tail<3>();
+  const double mu = s.contact.friction_coefficient / std::sqrt(2.0);
+  const double xm = 0.5 * s.length_m - s.contact.cop_margin_m, ym = 0.5 * s.width_m - s.contact.cop_margin_m;
+  const double f_max = s.load * s.contact.max_normal_force_N;
+  const double f_min = std::min(s.contact.min_normal_force_N, f_max);
+  double v = 0.0;
+  v = std::max(v, f_min - f.z());
+  v = std::max(v, f.z() - f_max);
+  v = std::max(v, std::abs(f.x()) - mu * f.z());
+  v = std::max(v, std::abs(f.y()) - mu * f.z());
+  v = std::max(v, std::abs(m.y()) - xm * f.z());
+  v = std::max(v, std::abs(m.x()) - ym * f.z());
+  v = std::max(v, std::abs(m.z()) - s.contact.torsional_friction_m * f.z());
+  return v;
+}
+}  // namespace
+
+TEST_CASE("GIVEN a symmetric stance and the weight as CoM wrench WHEN distributed THEN each foot carries half, with the CoP at its centre line") {
+  static tl::Data d;
+  const auto slots = standingSlots(d);
+  static WrenchDistribution<2> wd;
+  REQUIRE(wd.configure(DistributionConfig{}));
+  Vector6 W = Vector6::Zero();
+  W[2] = kMg;
+  REQUIRE(wd.solve(slots, W) == qp::QpStatus::kOptimal);
+  CHECK(wd.wrench(0)[2] == doctest::Approx(0.5 * kMg).epsilon(1e-3));
+  CHECK(wd.wrench(1)[2] == doctest::Approx(0.5 * kMg).epsilon(1e-3));
+  CHECK((wd.achievedWrench() - W).norm() < 1e-3 * kMg);
+  for (int b = 0; b < 2; ++b) CHECK(contactViolation(wd.wrench(b), slots[static_cast<std::size_t>(b)]) < 1e-6);
+}
+
+TEST_CASE("GIVEN random feasible CoM wrenches WHEN distributed THEN every constraint holds and the wrench is realised") {
+  static tl::Data d;
+  const auto slots = standingSlots(d);
+  static WrenchDistribution<2> wd;
+  REQUIRE(wd.configure(DistributionConfig{}));
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int optimal = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    // Small horizontal forces and moments around the CoM: inside the support.
+    Vector6 W;
+    W << 40.0 * u(rng), 40.0 * u(rng), kMg * (1.0 + 0.2 * u(rng)), 10.0 * u(rng), 10.0 * u(rng), 3.0 * u(rng);
+    const qp::QpStatus st = wd.solve(slots, W);
+    REQUIRE(qp::hasSolution(st));
+    if (st != qp::QpStatus::kOptimal) continue;
+    ++optimal;
+    for (int b = 0; b < 2; ++b) CHECK(contactViolation(wd.wrench(b), slots[static_cast<std::size_t>(b)]) < 1e-6);
+    // The objective weights the residual against a tiny regularisation: residual ~1e-4 relative.
+    CHECK((wd.achievedWrench() - W).norm() < 1e-3 * W.norm());
+  }
+  CHECK(optimal == 300);
+}
+
+TEST_CASE("GIVEN a CoM moment no contact can produce WHEN distributed THEN the least-violating wrenches come back: constraints kept, residual left") {
+  static tl::Data d;
+  const auto slots = standingSlots(d);
+  static WrenchDistribution<2> wd;
+  REQUIRE(wd.configure(DistributionConfig{}));
+  Vector6 W = Vector6::Zero();
+  W[2] = kMg;
+  W[4] = 2000.0;  // pitch moment far beyond what the CoP rectangle allows (~0.09 m * 750 N)
+  // The wrench equation is the objective, so the constraints stay feasible and hard; the
+  // unrealisable part is the residual (the controller flags it, kFlagWrenchResidual).
+  CHECK(wd.solve(slots, W) == qp::QpStatus::kOptimal);
+  CHECK((wd.achievedWrench() - W).norm() > 1000.0);
+  for (int b = 0; b < 2; ++b) CHECK(contactViolation(wd.wrench(b), slots[static_cast<std::size_t>(b)]) < 1e-6);
+  CHECK(wd.wrench(0).allFinite());
+  CHECK(wd.wrench(1).allFinite());
+  // Both CoPs end up on the front or back edge: as much moment as the feet can give.
+  CHECK(std::abs(centerOfPressureSole(wd.wrench(0), slots[0].R_W_sole).x()) > 0.07);
+}
+
+TEST_CASE("GIVEN a lifted foot WHEN distributed THEN its wrench is zero and the other foot carries everything") {
+  static tl::Data d;
+  auto slots = standingSlots(d);
+  slots[1].active = false;
+  static WrenchDistribution<2> wd;
+  REQUIRE(wd.configure(DistributionConfig{}));
+  Vector6 W = Vector6::Zero();
+  W[2] = kMg;
+  // The CoM wrench about the CoM: put the weight over the left sole (moment of the weight about it).
+  const Vector3 r = d.X_world_frame[tl::kLeftSole].translation - d.com_W;
+  W.tail<3>() = r.cross(W.head<3>());
+  REQUIRE(wd.solve(slots, W) == qp::QpStatus::kOptimal);
+  CHECK(wd.wrench(1).norm() < 1e-9);
+  CHECK(wd.wrench(0)[2] == doctest::Approx(kMg).epsilon(1e-3));
+}
+
+TEST_CASE("GIVEN a foot being unloaded WHEN its load factor falls THEN its normal force stays under load * f_max") {
+  static tl::Data d;
+  auto slots = standingSlots(d);
+  static WrenchDistribution<2> wd;
+  REQUIRE(wd.configure(DistributionConfig{}));
+  Vector6 W = Vector6::Zero();
+  W[2] = kMg;
+  const Vector3 r = d.X_world_frame[tl::kLeftSole].translation - d.com_W;
+  W.tail<3>() = r.cross(W.head<3>()) * 0.8;  // the CoM mostly over the left foot
+  for (double load : {1.0, 0.3, 0.1, 0.01, 0.0}) {
+    slots[1].load = load;
+    const qp::QpStatus st = wd.solve(slots, W);
+    CHECK(qp::hasSolution(st));
+    CHECK(wd.wrench(1)[2] <= load * slots[1].contact.max_normal_force_N + 1e-6);
+  }
+}
