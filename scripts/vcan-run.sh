@@ -3,7 +3,9 @@
 #
 #   scripts/vcan-run.sh [options] [-- COMMAND [ARGS...]]
 #
-# Without COMMAND it builds BUILD_DIR and runs `ctest --test-dir BUILD_DIR -L vcan`.
+# Without COMMAND it builds BUILD_DIR and runs `ctest --test-dir BUILD_DIR -L vcan` there, and
+# fails (exit 1, with a message) if ctest finds no vcan-labelled test or if any of them was
+# skipped (exit 77: a vcan test must run wherever this script provides vcan).
 #
 # Where: native vcan when this kernel can create one (`ip link add ... type vcan`, as root or
 # through `sudo -n`); otherwise a throwaway qemu-system-x86_64 VM (software emulation, no KVM
@@ -14,7 +16,8 @@
 #
 # Options:
 #   --build-dir DIR  build tree (default: build/host-release); configured with Ninja, Release and
-#                    WBC_BUILD_DRIVERS=ON when it has no CMakeCache.txt, then built with -j2
+#                    WBC_BUILD_DRIVERS=ON when it has no CMakeCache.txt (an existing tree with
+#                    WBC_BUILD_DRIVERS=OFF is reconfigured with it ON), then built with -j2
 #   --no-build       use BUILD_DIR as it is
 #   --mode MODE      auto (default), native or vm  (or WBC_VCAN_MODE)
 #   --vcans N        number of interfaces wbcvcan0..wbcvcan(N-1) (default 4: one per joint bus)
@@ -49,6 +52,29 @@ CACHE=${WBC_VCAN_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/wbc-vcan}
 say() { echo "vcan-run: $*" >&2; }
 usage() { sed -n '2,/^set -euo/p' "$SELF" | sed '$d; s/^# \{0,1\}//' >&2; exit 2; }
 
+# Internal: the default command, run where the vcan interfaces are (natively or in the VM).
+if [ "${1:-}" = --ctest-inner ]; then
+  dir=$2
+  log=$(mktemp "${TMPDIR:-/tmp}/vcan-ctest.XXXXXX")
+  set +e
+  ctest --test-dir "$dir" -L vcan --no-tests=error --output-on-failure --timeout "$3" 2>&1 | tee "$log"
+  rc=${PIPESTATUS[0]}
+  set -e
+  total=$(sed -n 's/.*tests\{0,1\} failed out of \([0-9][0-9]*\)$/\1/p' "$log" | tail -1)
+  skipped=$(grep -cE '\*\*\*(Skipped|Not Run)' "$log" || true)
+  rm -f "$log"
+  if [ -z "$total" ] || [ "$total" -eq 0 ]; then
+    echo "vcan-run: FAIL: ctest found no vcan-labelled test in $dir (configured with -DWBC_BUILD_DRIVERS=ON?)"
+    exit 1
+  fi
+  if [ "$skipped" -gt 0 ]; then
+    echo "vcan-run: FAIL: $skipped vcan test(s) skipped or not run although vcan interfaces exist here"
+    exit 1
+  fi
+  [ "$rc" -eq 0 ] && echo "vcan-run: $total vcan test(s) ran, none skipped" || echo "vcan-run: FAIL: ctest exit $rc"
+  exit "$rc"
+fi
+
 while [ $# -gt 0 ]; do
   case $1 in
     --build-dir) BUILD_DIR=$(realpath -m "$2"); shift 2 ;;
@@ -71,8 +97,8 @@ for ((i = 0; i < NVCAN; i++)); do IFACES+=("wbcvcan$i"); done
 IFACE_LIST=$(IFS=,; echo "${IFACES[*]}")
 
 if [ $# -eq 0 ]; then
-  # --no-tests=error: a build without the drivers (WBC_BUILD_DRIVERS=OFF) must not pass silently
-  set -- ctest --test-dir "$BUILD_DIR" -L vcan --no-tests=error --output-on-failure --timeout "$TIMEOUT"
+  # ctest -L vcan, failing on no tests (a build without the drivers) and on skipped tests
+  set -- bash "$SELF" --ctest-inner "$BUILD_DIR" "$TIMEOUT"
 fi
 
 # ---- build ---------------------------------------------------------------------------------
@@ -80,6 +106,9 @@ if [ $DO_BUILD = 1 ]; then
   if [ ! -f "$BUILD_DIR/CMakeCache.txt" ]; then
     say "configuring $BUILD_DIR"
     cmake -S "$ROOT" -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DWBC_BUILD_DRIVERS=ON >/dev/null || exit 3
+  elif ! grep -q '^WBC_BUILD_DRIVERS:BOOL=ON$' "$BUILD_DIR/CMakeCache.txt"; then
+    say "reconfiguring $BUILD_DIR with -DWBC_BUILD_DRIVERS=ON"
+    cmake -B "$BUILD_DIR" -DWBC_BUILD_DRIVERS=ON >/dev/null || exit 3
   fi
   say "building $BUILD_DIR"
   cmake --build "$BUILD_DIR" -j2 >/dev/null || { cmake --build "$BUILD_DIR" -j1 || true; exit 3; }

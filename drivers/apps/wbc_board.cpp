@@ -4,9 +4,15 @@
 //
 //   wbc_board [--ifaces can0,can1,can2,can3] [--cycles N] [--period-us 1000] [--fifo PRIO]
 //             [--cpu N] [--lock-memory] [--kp 40] [--kd 2] [--auto-reenable-cycles N]
+//             [--max-overruns N]
+//
+// --fifo/--cpu/--lock-memory: each refused setting is reported on stderr with the reason and
+// the fix (the loop then runs without it). --max-overruns N: the deadline-miss policy; more
+// than N overrunning cycles in a row end the loop (the driver is deactivated: damping).
 //
 // Exit status: 0 the run ended (cycles done or SIGINT/SIGTERM), 1 the driver could not be
-// configured or activated, 2 bad arguments, 3 the driver went to its error state.
+// configured or activated, 2 bad arguments, 3 the driver went to its error state, 4 the loop
+// gave up on missed deadlines.
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -57,7 +63,8 @@ class BoardTask final : public wbc::hal::CycleTask {
 int usage() {
   std::fprintf(stderr,
                "usage: wbc_board [--ifaces a,b,c,d] [--cycles N] [--period-us US] [--fifo PRIO] [--cpu N]\n"
-               "                 [--lock-memory] [--kp NM_PER_RAD] [--kd NMS_PER_RAD] [--auto-reenable-cycles N]\n");
+               "                 [--lock-memory] [--kp NM_PER_RAD] [--kd NMS_PER_RAD] [--auto-reenable-cycles N]\n"
+               "                 [--max-overruns N]\n");
   return 2;
 }
 
@@ -90,6 +97,8 @@ int main(int argc, char** argv) {
       loop.fifo_priority = static_cast<int>(n);
     } else if (std::strcmp(a, "--cpu") == 0 && wbc::apps::parseLong(v, n) && n >= 0) {
       loop.cpu = static_cast<int>(n);
+    } else if (std::strcmp(a, "--max-overruns") == 0 && wbc::apps::parseLong(v, n) && n >= 0) {
+      loop.max_consecutive_overruns = static_cast<std::uint64_t>(n);
     } else if (std::strcmp(a, "--kp") == 0 && wbc::apps::parseDouble(v, x) && x >= 0.0) {
       hold.stiffness_Nm_per_rad = x;
     } else if (std::strcmp(a, "--kd") == 0 && wbc::apps::parseDouble(v, x) && x >= 0.0) {
@@ -121,8 +130,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "wbc_board: driver: %s\n", wbc::hal::describe(s));
     return 1;
   }
-  if (wbc::hal::prepareRealtimeThread(loop) != wbc::hal::HalStatus::kOk)
-    std::fprintf(stderr, "wbc_board: warning: real-time settings refused (running without them)\n");
+  wbc::hal::RtPrepareReport rt;
+  const wbc::hal::HalStatus rt_status = wbc::hal::prepareRealtimeThread(loop, &rt);
+  static char rt_message[1024];
+  wbc::hal::formatRtReport(loop, rt, rt_message, sizeof rt_message);
+  if (rt_message[0] != '\0')
+    std::fprintf(stderr, "wbc_board: %s%s", rt_status == wbc::hal::HalStatus::kOk ? "" : "warning: real-time settings refused:\n",
+                 rt_message);
 
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
@@ -131,7 +145,10 @@ int main(int argc, char** argv) {
   wbc::hal::MonotonicClock clock;
   static wbc::hal::RtLoopStats stats;
   const std::uint64_t sys0 = driver.syscalls();
-  wbc::hal::runLoop(clock, loop, task, stats, &g_stop);
+  const wbc::hal::HalStatus loop_status = wbc::hal::runLoop(clock, loop, task, stats, &g_stop);
+  if (loop_status == wbc::hal::HalStatus::kDeadlineMissed)
+    std::fprintf(stderr, "wbc_board: %s (more than %llu in a row); deactivating the driver (damping)\n",
+                 wbc::hal::describe(loop_status), static_cast<unsigned long long>(loop.max_consecutive_overruns));
   const std::uint64_t sys1 = driver.syscalls();
   const bool failed = task.failed();
   if (driver.state() == wbc::hal::LifecycleState::kActive) driver.deactivate();
@@ -139,8 +156,11 @@ int main(int argc, char** argv) {
   const auto j = driver.engine().totalJointCounters();
   const auto b = driver.engine().totalBusCounters();
   std::printf("model_joints=%d\n", wbc::toro_like::kNumJoints);
-  std::printf("cycles=%llu\noverruns=%llu\n", static_cast<unsigned long long>(stats.cycles),
-              static_cast<unsigned long long>(stats.overruns));
+  std::printf("cycles=%llu\noverruns=%llu\nskipped_deadlines=%llu\nmax_consecutive_overruns=%llu\n",
+              static_cast<unsigned long long>(stats.cycles), static_cast<unsigned long long>(stats.overruns),
+              static_cast<unsigned long long>(stats.skipped_deadlines),
+              static_cast<unsigned long long>(stats.max_consecutive_overruns));
+  std::printf("rt_fifo=%s\nrt_memory_locked=%s\n", rt.fifo_applied ? "yes" : "no", rt.lock_applied ? "yes" : "no");
   std::printf("final_mode=%s\nhold_entries=%llu\ndamping_entries=%llu\nreenables=%llu\n", wbc::board::describe(controller.mode()),
               static_cast<unsigned long long>(controller.holdEntries()),
               static_cast<unsigned long long>(controller.dampingEntries()),
@@ -165,5 +185,6 @@ int main(int argc, char** argv) {
   stats.wakeup_lateness.print(stdout, "wakeup_lateness");
   stats.cycle_work.print(stdout, "cycle_work");
   std::fflush(stdout);
-  return failed ? 3 : 0;
+  if (failed) return 3;
+  return loop_status == wbc::hal::HalStatus::kDeadlineMissed ? 4 : 0;
 }

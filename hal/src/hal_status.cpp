@@ -20,6 +20,7 @@ const char* describe(HalStatus status) {
     case HalStatus::kBindFailed: return "cannot bind the CAN socket";
     case HalStatus::kIoError: return "I/O error";
     case HalStatus::kSchedulingFailed: return "real-time scheduling, affinity or memory locking refused";
+    case HalStatus::kDeadlineMissed: return "real-time loop gave up: too many consecutive deadline misses";
     case HalStatus::kBusOff: return "bus off";
     case HalStatus::kBusFailed: return "bus failed (restart budget used up or interface gone)";
     case HalStatus::kSafeMode: return "safe mode: command replaced by damping";

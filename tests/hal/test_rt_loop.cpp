@@ -3,7 +3,16 @@
 // keeps its period on average (loose bound: figures, not a timing test).
 #include <doctest/doctest.h>
 
+#include <pthread.h>
+#include <sched.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <atomic>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <vector>
 
 #include "wbc/hal/rt_loop.hpp"
@@ -120,4 +129,248 @@ TEST_CASE("GIVEN the monotonic clock WHEN the loop runs 50 cycles of 1 ms THEN a
   wbc::hal::RtLoopConfig rt;
   const HalStatus s = wbc::hal::prepareRealtimeThread(rt);  // nothing requested: must succeed
   CHECK(s == HalStatus::kOk);
+}
+
+namespace {
+
+// Records every deadline the loop sleeps to; time moves only by sleeping and by work.
+class RecordingClock final : public wbc::hal::Clock {
+ public:
+  std::uint64_t nowNs() override { return now; }
+  void sleepUntilNs(std::uint64_t deadline_ns) override {
+    deadlines.push_back(deadline_ns);
+    if (deadline_ns > now) now = deadline_ns;
+  }
+  std::uint64_t now = 5'000'000'123;
+  std::vector<std::uint64_t> deadlines;
+};
+
+class JitterTask final : public wbc::hal::CycleTask {
+ public:
+  explicit JitterTask(RecordingClock& c) : clock_(c) {}
+  bool cycle(std::uint64_t, std::uint64_t k) override {
+    clock_.now += 37'000 + (k * 7919) % 400'000;  // varying work, always shorter than the period
+    return true;
+  }
+
+ private:
+  RecordingClock& clock_;
+};
+
+// Overruns in the cycles listed; records what deadlineMissed() was told.
+class OverrunTask final : public wbc::hal::CycleTask {
+ public:
+  OverrunTask(wbc::hal::SteppedClock& c, std::vector<bool> overrun) : clock_(c), overrun_(std::move(overrun)) {}
+  bool cycle(std::uint64_t, std::uint64_t k) override {
+    clock_.advance(overrun_[k % overrun_.size()] ? 1'500'000 : 100'000);
+    return true;
+  }
+  void deadlineMissed(std::uint64_t skipped) override { missed.push_back(skipped); }
+  std::vector<std::uint64_t> missed;
+
+ private:
+  wbc::hal::SteppedClock& clock_;
+  std::vector<bool> overrun_;
+};
+
+}  // namespace
+
+TEST_CASE("GIVEN varying work WHEN the loop runs THEN it sleeps to absolute deadlines t0 + k*period (no drift)") {
+  RecordingClock clock;
+  const std::uint64_t t0 = clock.now;
+  JitterTask task(clock);
+  wbc::hal::RtLoopConfig cfg;
+  cfg.max_cycles = 200;
+  wbc::hal::RtLoopStats stats;
+  REQUIRE(wbc::hal::runLoop(clock, cfg, task, stats) == HalStatus::kOk);
+  REQUIRE(clock.deadlines.size() == 200);
+  for (std::size_t k = 0; k < clock.deadlines.size(); ++k) CHECK(clock.deadlines[k] == t0 + (k + 1) * 1'000'000);
+  CHECK(stats.overruns == 0);
+}
+
+TEST_CASE("GIVEN the deadline-miss policy WHEN cycles overrun THEN each miss is reported, and the loop gives up only after the allowed run") {
+  wbc::hal::RtLoopConfig cfg;
+  cfg.max_cycles = 20;
+  cfg.max_consecutive_overruns = 3;
+
+  SUBCASE("isolated overruns never give up") {
+    wbc::hal::SteppedClock clock(0);
+    OverrunTask task(clock, {true, true, true, false});  // runs of 3, then a good cycle
+    wbc::hal::RtLoopStats stats;
+    CHECK(wbc::hal::runLoop(clock, cfg, task, stats) == HalStatus::kOk);
+    CHECK(stats.cycles == 20);
+    CHECK(stats.overruns == 15);
+    CHECK(stats.max_consecutive_overruns == 3);
+    CHECK_FALSE(stats.gave_up);
+    REQUIRE(task.missed.size() == 15);
+    for (std::uint64_t m : task.missed) CHECK(m == 1);  // 1.5 ms of work skips exactly one deadline
+    CHECK(stats.skipped_deadlines == 15);
+  }
+  SUBCASE("a 4th overrun in a row gives up with kDeadlineMissed") {
+    wbc::hal::SteppedClock clock(0);
+    OverrunTask task(clock, {false, false, true, true, true, true, true});
+    wbc::hal::RtLoopStats stats;
+    CHECK(wbc::hal::runLoop(clock, cfg, task, stats) == HalStatus::kDeadlineMissed);
+    CHECK(stats.cycles == 6);  // cycles 2..5 overran; the loop stops after the 4th
+    CHECK(stats.overruns == 4);
+    CHECK(stats.max_consecutive_overruns == 4);
+    CHECK(stats.gave_up);
+    CHECK(task.missed.size() == 4);
+  }
+  SUBCASE("limit 0: never gives up") {
+    cfg.max_consecutive_overruns = 0;
+    wbc::hal::SteppedClock clock(0);
+    OverrunTask task(clock, {true});
+    wbc::hal::RtLoopStats stats;
+    CHECK(wbc::hal::runLoop(clock, cfg, task, stats) == HalStatus::kOk);
+    CHECK(stats.overruns == 20);
+    CHECK(stats.max_consecutive_overruns == 20);
+  }
+}
+
+TEST_CASE("GIVEN the monotonic clock WHEN sleeping to an absolute deadline THEN it never wakes early, and a past deadline returns at once") {
+  wbc::hal::MonotonicClock clock;
+  for (int i = 0; i < 5; ++i) {
+    const std::uint64_t deadline = clock.nowNs() + 2'000'000;
+    clock.sleepUntilNs(deadline);
+    CHECK(clock.nowNs() >= deadline);
+  }
+  const std::uint64_t t0 = clock.nowNs();
+  clock.sleepUntilNs(t0 - 1'000'000);  // already passed
+  CHECK(clock.nowNs() >= t0);
+}
+
+TEST_CASE("GIVEN impossible real-time settings WHEN prepared THEN each is refused with a status and a message naming it and why") {
+  wbc::hal::RtLoopConfig cfg;
+  cfg.fifo_priority = 100;  // SCHED_FIFO priorities are 1..99: EINVAL for everyone, root too
+  cfg.cpu = CPU_SETSIZE + 5;
+  wbc::hal::RtPrepareReport report;
+  CHECK(wbc::hal::prepareRealtimeThread(cfg, &report) == HalStatus::kSchedulingFailed);
+  CHECK(report.fifo_requested);
+  CHECK_FALSE(report.fifo_applied);
+  CHECK(report.fifo_errno == EINVAL);
+  CHECK(report.cpu_requested);
+  CHECK_FALSE(report.cpu_applied);
+  CHECK_FALSE(report.lock_requested);
+  char msg[512];
+  const std::size_t n = wbc::hal::formatRtReport(cfg, report, msg, sizeof msg);
+  CHECK(n == std::strlen(msg));
+  std::printf("%s", msg);
+  CHECK(std::strstr(msg, "SCHED_FIFO priority 100: refused") != nullptr);
+  CHECK(std::strstr(msg, "1..99") != nullptr);
+  CHECK(std::strstr(msg, "CPU affinity") != nullptr);
+  CHECK(std::strstr(msg, "running unpinned") != nullptr);
+  // A too small buffer is truncated, still terminated.
+  char tiny[8];
+  CHECK(wbc::hal::formatRtReport(cfg, report, tiny, sizeof tiny) == 7);
+  CHECK(std::strlen(tiny) == 7);
+  CHECK(wbc::hal::formatRtReport(cfg, report, nullptr, 0) == 0);
+  // Still a usable thread: the policy did not change.
+  int policy = -1;
+  sched_param param{};
+  REQUIRE(pthread_getschedparam(pthread_self(), &policy, &param) == 0);
+  CHECK(policy != SCHED_FIFO);
+}
+
+TEST_CASE("GIVEN SCHED_FIFO, pinning and mlockall requested WHEN prepared THEN each is applied (and really in force) or refused with a clear message") {
+  // In a child process, so neither the FIFO policy nor the locked memory leak into the test.
+  int fds[2];
+  REQUIRE(pipe(fds) == 0);
+  const pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    close(fds[0]);
+    wbc::hal::RtLoopConfig cfg;
+    cfg.fifo_priority = 1;
+    cfg.cpu = sched_getcpu() >= 0 ? sched_getcpu() : 0;
+    cfg.lock_memory = true;
+    wbc::hal::RtPrepareReport r;
+    const HalStatus s = wbc::hal::prepareRealtimeThread(cfg, &r);
+    int bad = 0;
+    if ((s == HalStatus::kOk) != r.allApplied()) bad |= 1;
+    int policy = -1;
+    sched_param param{};
+    pthread_getschedparam(pthread_self(), &policy, &param);
+    if (r.fifo_applied != (policy == SCHED_FIFO && param.sched_priority == 1)) bad |= 2;
+    if (!r.fifo_applied && r.fifo_errno != EPERM) bad |= 4;
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    sched_getaffinity(0, sizeof set, &set);
+    if (r.cpu_applied != (CPU_COUNT(&set) == 1 && CPU_ISSET(cfg.cpu, &set))) bad |= 8;
+    if (!r.lock_applied && r.lock_errno != EPERM && r.lock_errno != ENOMEM && r.lock_errno != EAGAIN) bad |= 16;
+    char msg[1024];
+    wbc::hal::formatRtReport(cfg, r, msg, sizeof msg);
+    if (!r.fifo_applied && std::strstr(msg, "CAP_SYS_NICE") == nullptr) bad |= 32;
+    if (!r.lock_applied && std::strstr(msg, "RLIMIT_MEMLOCK") == nullptr) bad |= 64;
+    if (r.fifo_applied && std::strstr(msg, "SCHED_FIFO priority 1: applied") == nullptr) bad |= 32;
+    if (r.lock_applied && std::strstr(msg, "mlockall: applied") == nullptr) bad |= 64;
+    const std::size_t len = std::strlen(msg);
+    if (write(fds[1], msg, len) != static_cast<ssize_t>(len)) bad |= 128;
+    close(fds[1]);
+    _exit(bad);
+  }
+  close(fds[1]);
+  char msg[1024] = {};
+  std::size_t got = 0;
+  for (;;) {
+    const ssize_t n = read(fds[0], msg + got, sizeof msg - 1 - got);
+    if (n <= 0) break;
+    got += static_cast<std::size_t>(n);
+  }
+  close(fds[0]);
+  int status = 0;
+  REQUIRE(waitpid(pid, &status, 0) == pid);
+  std::printf("real-time settings on this machine:\n%s", msg);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 0);
+  CHECK(std::strstr(msg, "SCHED_FIFO priority 1: ") != nullptr);
+  CHECK(std::strstr(msg, "mlockall: ") != nullptr);
+  CHECK(std::strstr(msg, "CPU affinity ") != nullptr);
+}
+
+TEST_CASE("GIVEN a process without real-time privileges WHEN SCHED_FIFO and mlockall are requested THEN both are refused (EPERM) with the fix in the message") {
+  // A child drops what it may have: RLIMIT_RTPRIO and RLIMIT_MEMLOCK to 0 and, as root, the
+  // root user (and with it CAP_SYS_NICE and CAP_IPC_LOCK).
+  int fds[2];
+  REQUIRE(pipe(fds) == 0);
+  const pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    close(fds[0]);
+    const rlimit zero{0, 0};
+    if (setrlimit(RLIMIT_RTPRIO, &zero) != 0 || setrlimit(RLIMIT_MEMLOCK, &zero) != 0) _exit(100);
+    if (geteuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0)) _exit(101);
+    wbc::hal::RtLoopConfig cfg;
+    cfg.fifo_priority = 80;
+    cfg.lock_memory = true;
+    wbc::hal::RtPrepareReport r;
+    int bad = 0;
+    if (wbc::hal::prepareRealtimeThread(cfg, &r) != HalStatus::kSchedulingFailed) bad |= 1;
+    if (r.fifo_applied || r.fifo_errno != EPERM) bad |= 2;
+    if (r.lock_applied || r.lock_errno != EPERM) bad |= 4;
+    char msg[1024];
+    wbc::hal::formatRtReport(cfg, r, msg, sizeof msg);
+    const std::size_t len = std::strlen(msg);
+    if (write(fds[1], msg, len) != static_cast<ssize_t>(len)) bad |= 8;
+    _exit(bad);
+  }
+  close(fds[1]);
+  char msg[1024] = {};
+  std::size_t got = 0;
+  for (;;) {
+    const ssize_t n = read(fds[0], msg + got, sizeof msg - 1 - got);
+    if (n <= 0) break;
+    got += static_cast<std::size_t>(n);
+  }
+  close(fds[0]);
+  int status = 0;
+  REQUIRE(waitpid(pid, &status, 0) == pid);
+  std::printf("unprivileged:\n%s", msg);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 0);
+  CHECK(std::strstr(msg, "SCHED_FIFO priority 80: refused (") != nullptr);
+  CHECK(std::strstr(msg, "CAP_SYS_NICE") != nullptr);
+  CHECK(std::strstr(msg, "ulimit -r") != nullptr);
+  CHECK(std::strstr(msg, "mlockall: refused (") != nullptr);
+  CHECK(std::strstr(msg, "RLIMIT_MEMLOCK") != nullptr);
 }

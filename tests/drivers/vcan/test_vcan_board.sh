@@ -56,9 +56,10 @@ stop_emulator() {  # stop_emulator LOG
   cat "$1"
 }
 
-echo "== run 1 ($env_name): 3 s, clean"
+echo "== run 1 ($env_name): 3 s, clean, SCHED_FIFO 10 and mlockall requested"
 start_emulator "$work/emulator1.log"
-"$board" --cycles "$(cycles 3)" --period-us "$period_us" --auto-reenable-cycles "$reenable" > "$work/clean.log" 2>&1
+"$board" --cycles "$(cycles 3)" --period-us "$period_us" --auto-reenable-cycles "$reenable" --fifo 10 --lock-memory \
+  --max-overruns 1000000 > "$work/clean.log" 2>&1
 rc=$?
 cat "$work/clean.log"
 stop_emulator "$work/emulator1.log"
@@ -66,6 +67,12 @@ stop_emulator "$work/emulator1.log"
 expect_eq "$work/clean.log" model_joints 25
 expect_eq "$work/clean.log" cycles "$(cycles 3)"
 expect_ge "$work/clean.log" hold_entries 1
+# The real-time settings: applied, or refused with a message that says why; never silently.
+for setting in "SCHED_FIFO priority 10: " "mlockall: "; do
+  grep -q "^wbc_board: .*$setting\|^$setting" "$work/clean.log" || fail "no report of '$setting' from the board"
+done
+[ "$(value "$work/clean.log" rt_fifo)" = yes ] && { grep -q "SCHED_FIFO priority 10: applied" "$work/clean.log" || fail "rt_fifo=yes but not reported applied"; }
+[ "$(value "$work/clean.log" rt_fifo)" = no ] && { grep -q "SCHED_FIFO priority 10: refused (" "$work/clean.log" || fail "rt_fifo=no but no refusal message"; }
 no_bad_frames "$work/clean.log"
 for k in crc_errors malformed repeated reordered too_old lost send_failed socket_drops queue_overflows; do expect_eq "$work/emulator1.log" $k 0; done
 if [ $timing = 1 ]; then

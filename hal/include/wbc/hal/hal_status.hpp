@@ -25,6 +25,7 @@ enum class HalStatus : std::uint8_t {
   kBindFailed = 53,
   kIoError = 54,            ///< send/receive failed with an error other than "try again"
   kSchedulingFailed = 55,   ///< SCHED_FIFO, affinity or mlockall refused (permissions?)
+  kDeadlineMissed = 56,     ///< the RT loop overran more cycles in a row than allowed
   // 70-89: bus and device faults found while running
   kBusOff = 70,             ///< a bus went bus-off; its joints are stale, safe mode is on
   kBusFailed = 71,          ///< a bus used up its restart budget or its interface vanished
