@@ -35,7 +35,8 @@ if(TARGET wbc_simbody_plant)
     WBC_TORO_URDF="${PROJECT_SOURCE_DIR}/models/toro_like.urdf")
   target_compile_options(test_simbody_plant PRIVATE -Wall -Wextra -Werror)
   add_test(NAME test_simbody_plant COMMAND test_simbody_plant)
-  set_tests_properties(test_simbody_plant PROPERTIES LABELS "host;simbody")
+  # ~25 s in host-release; ~400 s in host-debug (ASan + UBSan at -O0, ~40 s simulated).
+  set_tests_properties(test_simbody_plant PROPERTIES LABELS "host;simbody" TIMEOUT 1500)
 endif()
 # ---- END test_simbody_plant ----------------------------------------------------------------
 
