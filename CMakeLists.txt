@@ -16,9 +16,8 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(WBC_BAREMETAL "Bare-metal build: core and its qemu-system-arm proof image only" OFF)
 option(WBC_SANITIZE "Build everything with ASan and UBSan" OFF)
 option(WBC_BUILD_BENCHMARKS "Build the Google Benchmark harness (host only)" ON)
-# Issue 4 (HAL, CAN FD protocol, SocketCAN drivers) is work in progress: built and tested only
-# on request until it is finished and verified in every preset.
-option(WBC_BUILD_DRIVERS "Build drivers/, their tests and fuzz targets (work in progress)" OFF)
+# The CAN FD protocol, SocketCAN drivers and joint emulator (Linux targets; never bare metal).
+option(WBC_BUILD_DRIVERS "Build drivers/, their tests and fuzz corpus replay (Linux targets)" ON)
 
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 

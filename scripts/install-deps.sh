@@ -18,7 +18,7 @@ PACKAGES=(
   # SocketCAN tests: can-utils, and a small VM where the kernel has no vcan
   can-utils iproute2 busybox-static xz-utils cpio strace
   # fuzzing, memory checks, plots
-  clang valgrind python3-matplotlib
+  clang libclang-rt-dev valgrind python3-matplotlib  # libclang-rt-dev: libFuzzer, ASan, UBSan runtimes (only recommended by clang)
 )
 # Installed without recommends (the recommends pull in a desktop stack).
 NO_RECOMMENDS=(qemu-system-x86 qemu-system-arm)

@@ -28,9 +28,8 @@ STAGES=(
   "aarch64-linux  preset_stage aarch64-linux"
   "armhf-linux    preset_stage armhf-linux"
   "cortex-m7      preset_stage cortex-m7"
-  # Issue 4, work in progress (needs -DWBC_BUILD_DRIVERS=ON); enable when it is verified:
-  # "vcan           vcan_stage"
-  # "fuzz           bash scripts/fuzz-run.sh --time 20"
+  "vcan           vcan_stage"
+  "fuzz           bash scripts/fuzz-run.sh --time 20"
 )
 
 # ---- helpers ---------------------------------------------------------------------------------
