@@ -24,3 +24,16 @@ add_executable(simbody_plant_rtf simbody_plant_rtf.cpp)
 target_link_libraries(simbody_plant_rtf PRIVATE wbc_simbody_plant)
 target_compile_definitions(simbody_plant_rtf PRIVATE WBC_TORO_URDF="${PROJECT_SOURCE_DIR}/models/toro_like.urdf")
 target_compile_options(simbody_plant_rtf PRIVATE -Wall -Wextra -Wshadow -Werror)
+
+# Closed-loop scenarios: the core balancing controller on the plant through the HAL devices,
+# and wbc_sim, the CLI of the simulated experiments (the README's main job).
+add_library(wbc_scenarios STATIC scenario.cpp)
+target_include_directories(wbc_scenarios PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(wbc_scenarios PUBLIC wbc_simbody_plant wbc_core)
+target_compile_definitions(wbc_scenarios PRIVATE WBC_TORO_URDF="${PROJECT_SOURCE_DIR}/models/toro_like.urdf")
+target_compile_options(wbc_scenarios PRIVATE -Wall -Wextra -Wshadow -Werror)
+
+add_executable(wbc_sim wbc_sim_main.cpp)
+target_link_libraries(wbc_sim PRIVATE wbc_scenarios)
+target_compile_definitions(wbc_sim PRIVATE WBC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_options(wbc_sim PRIVATE -Wall -Wextra -Wshadow -Werror)

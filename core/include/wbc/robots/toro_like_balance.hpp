@@ -80,6 +80,13 @@ inline BalanceConfig defaultBalanceConfig() {
   c.imu_frame = kImu;
   c.null_space_joints = {kTorsoYaw};
   c.gains = defaultBalanceGains();
+  // 100 Hz velocity low-pass: without it the CoM damping (450 N s/m) on leg-odometry velocity
+  // and the stiff foot contact form a ~130 Hz limit cycle through the 1 ms loop delay.
+  c.velocity_filter_cutoff_Hz = 100.0;
+  // Drive-side joint damping (passive): 10 N m s/rad at the ankles, whose light feet otherwise
+  // start a growing roll oscillation once a push saturates the CoP; 2 elsewhere.
+  c.joint_damping_Nms_rad.setConstant(2.0);
+  for (int j : {4, 5, 10, 11}) c.joint_damping_Nms_rad[j] = 10.0;
   return c;
 }
 

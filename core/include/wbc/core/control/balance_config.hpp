@@ -43,7 +43,9 @@ struct SafetyConfig {
   int fall_confirm_cycles = 20;             ///< consecutive cycles a fall condition must hold
   int sensor_hold_cycles = 2;               ///< invalid input: hold the last good one this long
   double joint_position_margin_rad = 0.1;   ///< beyond the URDF limits by more: out of range
-  double joint_velocity_scale = 2.0;        ///< |qdot| > scale * URDF limit: out of range
+  /// |qdot| > scale * URDF limit: out of range. A glitch detector, not a speed limit: a foot
+  /// landing after a push briefly exceeds the rated speed.
+  double joint_velocity_scale = 8.0;
   double max_force_N = 5000.0;              ///< F/T force magnitude beyond: out of range
   double max_moment_Nm = 500.0;
   double max_angular_velocity_rad_s = 20.0; ///< gyro
@@ -89,6 +91,11 @@ struct BalanceConfig {
   double torque_limit_scale = 1.0;        ///< |tau_j| <= scale * URDF effort limit
   double torque_rate_limit_Nm_s = 5000.0; ///< |dtau/dt| per joint
   double contact_force_threshold_N = 30.0;  ///< F/T normal force above: foot in contact (estimator)
+  double velocity_filter_cutoff_Hz = 0.0;   ///< estimator velocity low-pass (0 = off)
+  /// Joint damping the drives add at their own rate (JointCommand::damping_Nm_s_per_rad):
+  /// tau_j -= d_j qdot_j. Dissipative, so passivity is kept; it damps the light feet's roll
+  /// and pitch modes that the 1 kHz Cartesian loop cannot reach.
+  VectorN<NJ> joint_damping_Nms_rad = VectorN<NJ>::Zero();
   bool feedforward_enabled = true;        ///< eqs. (12)-(13) feedforward (runtime switch too)
 };
 
@@ -191,6 +198,9 @@ ConfigCheck validateConfig(const Model<NJ, NF>& model, const BalanceConfig<NJ, N
     return {ConfigError::kBadSafety, -1};
   if (!positive(c.control_period_s) || !positive(c.gain_ramp_s) || !positive(c.setpoint_move_s))
     return {ConfigError::kBadTiming, -1};
+  if (!std::isfinite(c.velocity_filter_cutoff_Hz) || c.velocity_filter_cutoff_Hz < 0.0) return {ConfigError::kBadTiming, -1};
+  if (!c.joint_damping_Nms_rad.allFinite() || (c.joint_damping_Nms_rad.array() < 0.0).any())
+    return {ConfigError::kNegativeOrNonFiniteGain, -1};
   if (!positive(c.torque_limit_scale) || !positive(c.torque_rate_limit_Nm_s) || !positive(c.contact_force_threshold_N))
     return {ConfigError::kBadLimits, -1};
   for (int j = 0; j < NJ; ++j)

@@ -135,6 +135,8 @@ class BalanceController {
     time_s_ = 0.0;
     cycle_ = 0;
     telemetry_ = Telemetry{};
+    telemetry_.com_W = telemetry_.com_desired_W = data_.com_W;  // the references start here
+    telemetry_.hip_orientation_W = state.base_orientation_W;
     active_ = true;
     return Status::kOk;
   }
@@ -303,7 +305,7 @@ class BalanceController {
     out.sequence = cycle_;
     out.mode.fill(JointMode::kTorque);
     out.torque_Nm = tau;
-    out.damping_Nm_s_per_rad.setZero();
+    out.damping_Nm_s_per_rad = config_.joint_damping_Nms_rad;
 
     Telemetry& t = telemetry_;
     t.time_s = time_s_;

@@ -34,6 +34,7 @@ class LegOdometry {
  public:
   void reset() {
     initialized_ = false;
+    velocity_filter_initialized_ = false;
     anchored_.fill(false);
     stance_.fill(false);
   }
@@ -135,6 +136,22 @@ class LegOdometry {
     out = pre;
     out.base_position_W = base_position_W_;
     out.base_twist_W.template head<3>() = base_velocity_W_;
+    // First-order low-pass on the generalised velocity (config.velocity_filter_cutoff_Hz, 0 =
+    // off): the leg-odometry velocity carries the joints' encoder-rate noise and the feet's
+    // contact vibration straight into the CoM damping.
+    const double fc = config.velocity_filter_cutoff_Hz;
+    if (fc > 0.0) {
+      const double alpha = dt_s / (dt_s + 1.0 / (6.283185307179586 * fc));
+      if (!velocity_filter_initialized_) {
+        filtered_twist_ = out.base_twist_W;
+        filtered_qdot_ = out.joint_velocity_rad_s;
+        velocity_filter_initialized_ = true;
+      }
+      filtered_twist_ += alpha * (out.base_twist_W - filtered_twist_);
+      filtered_qdot_ += alpha * (out.joint_velocity_rad_s - filtered_qdot_);
+      out.base_twist_W = filtered_twist_;
+      out.joint_velocity_rad_s = filtered_qdot_;
+    }
     return Status::kOk;
   }
 
@@ -148,6 +165,9 @@ class LegOdometry {
   std::array<Vector3, NE> anchor_W_{};
   Vector3 base_position_W_ = Vector3::Zero();
   Vector3 base_velocity_W_ = Vector3::Zero();
+  bool velocity_filter_initialized_ = false;
+  Vector6 filtered_twist_ = Vector6::Zero();
+  VectorN<NJ> filtered_qdot_ = VectorN<NJ>::Zero();
 };
 
 }  // namespace wbc::control

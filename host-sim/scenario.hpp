@@ -1,0 +1,82 @@
+#pragma once
+/// Closed-loop scenarios: the SAME core balancing controller the board runs, at 1 kHz with
+/// zero-order hold, through the hal/ interfaces of the Simbody plant (SimJointBus, SimImu,
+/// SimFootForceTorque, SimClock). The controller sees only the sensor snapshot; the plant's
+/// ground truth is read here for evaluation and logs only.
+///
+/// Host only (allocates, throws std::invalid_argument on bad options).
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "wbc/robots/toro_like_balance.hpp"
+
+namespace wbc::sim {
+
+enum class ScenarioKind { kStand, kSway, kPush, kSingleSupport };
+enum class PushDirection { kFront, kBack, kLeft, kRight };
+
+const char* scenarioName(ScenarioKind kind);
+const char* pushDirectionName(PushDirection d);
+/// Parses "stand", "sway", "push", "single" (false on anything else).
+bool parseScenario(const std::string& text, ScenarioKind& out);
+bool parsePushDirection(const std::string& text, PushDirection& out);
+
+struct ScenarioOptions {
+  ScenarioKind kind = ScenarioKind::kStand;
+  double duration_s = 0.0;       ///< 0: the scenario's default (stand 30, sway 12, push 6, single 9)
+  bool feedforward = true;       ///< eqs. (12)-(13) feedforward on/off (same gains either way)
+  // sway: desired CoM y = y0 + e(t) A sin(2 pi f t), e a 2 s minimum-jerk fade-in
+  double sway_amplitude_m = 0.05;
+  double sway_frequency_Hz = 0.5;
+  // push: a constant force at the pelvis origin, horizontal
+  PushDirection push_direction = PushDirection::kFront;
+  double push_force_N = 75.0;
+  double push_duration_s = 0.2;
+  double push_start_s = 2.0;
+  // sensors
+  bool sensor_noise = false;     ///< realistic noise on every sensor (see docs/simulator.md)
+  int sensor_latency_cycles = 0;
+  std::string urdf_path;         ///< empty: the built-in models/toro_like.urdf
+  std::string csv_path;          ///< empty: no log
+  int log_every = 5;             ///< log one row every N control cycles
+  /// Adjusts the controller's configuration (default: toro_like::defaultBalanceConfig()).
+  std::function<void(wbc::toro_like::BalanceConfig&)> tune_controller;
+  /// Called about every simulated second with (t, duration), e.g. for a progress bar.
+  std::function<void(double, double)> progress;
+};
+
+struct ScenarioResult {
+  ScenarioKind kind = ScenarioKind::kStand;
+  bool fell = false;             ///< base below 0.55 m, tilt > 0.5 rad, or safe mode
+  bool safe_mode = false;
+  double duration_s = 0.0;
+  double wall_time_s = 0.0;
+  double real_time_factor = 0.0;  ///< simulated / wall time (whole loop: plant + controller)
+  // CoM tracking: ground-truth CoM against the controller's desired CoM (mapped into W)
+  double com_error_rms_m = 0.0, com_error_max_m = 0.0;  ///< over the evaluation window
+  double com_drift_m = 0.0;        ///< stand: |CoM(end) - CoM(5 s)|, truth
+  double estimator_error_max_m = 0.0;  ///< |CoM estimate - truth| (mapped), evaluation window
+  double evaluation_start_s = 0.0;
+  // single support
+  double lifted_foot_height_m = 0.0;   ///< at the end (truth, sole height above its start)
+  double stance_load_fraction = 0.0;   ///< stance foot share of the vertical load at the end
+  // controller
+  int qp_iterations_max = 0;
+  std::uint64_t qp_not_optimal_cycles = 0;
+  std::uint64_t wrench_residual_cycles = 0;
+  std::uint64_t torque_limited_cycles = 0;
+  double step_time_median_us = 0.0, step_time_p999_us = 0.0, step_time_max_us = 0.0;
+  std::uint64_t cycles = 0;
+};
+
+ScenarioResult runScenario(const ScenarioOptions& options);
+
+/// Default path of the robot model (the same URDF the core's generated header comes from).
+std::string defaultUrdfPath();
+
+}  // namespace wbc::sim
