@@ -10,13 +10,33 @@
 #include <cstdio>
 #include <cstring>
 
+#if defined(__SANITIZE_ADDRESS__)
+#define WBC_HAL_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define WBC_HAL_ASAN 1
+#endif
+#endif
+
 namespace wbc::hal {
+
+namespace {
+// AddressSanitizer replaces mlockall() by a no-op that reports success (locking its terabytes of
+// shadow memory is impossible), so under ASan the request is reported as not supported instead.
+#ifdef WBC_HAL_ASAN
+constexpr bool kMlockallWorks = false;
+#else
+constexpr bool kMlockallWorks = true;
+#endif
+}  // namespace
 
 HalStatus prepareRealtimeThread(const RtLoopConfig& config, RtPrepareReport* report) {
   RtPrepareReport r;
   if (config.lock_memory) {
     r.lock_requested = true;
-    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
+    if (!kMlockallWorks) {
+      r.lock_errno = ENOTSUP;
+    } else if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
       r.lock_applied = true;
     } else {
       r.lock_errno = errno;
@@ -94,6 +114,8 @@ std::size_t formatRtReport(const RtLoopConfig& config, const RtPrepareReport& r,
   if (r.lock_requested) {
     if (r.lock_applied) {
       append(buf, size, used, "mlockall: applied (current and future pages locked)\n");
+    } else if (r.lock_errno == ENOTSUP) {
+      append(buf, size, used, "mlockall: not supported in this build (AddressSanitizer makes it a no-op); pages are not locked\n");
     } else {
       append(buf, size, used,
              "mlockall: refused (%s): needs root, CAP_IPC_LOCK or a large enough RLIMIT_MEMLOCK (ulimit -l); pages "

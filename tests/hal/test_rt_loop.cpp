@@ -133,6 +133,18 @@ TEST_CASE("GIVEN the monotonic clock WHEN the loop runs 50 cycles of 1 ms THEN a
 
 namespace {
 
+// VmLck of this process in kB (-1 if unreadable).
+long lockedKb() {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  if (f == nullptr) return -1;
+  char line[256];
+  long kb = -1;
+  while (std::fgets(line, sizeof line, f) != nullptr)
+    if (std::sscanf(line, "VmLck: %ld kB", &kb) == 1) break;
+  std::fclose(f);
+  return kb;
+}
+
 // Records every deadline the loop sleeps to; time moves only by sleeping and by work.
 class RecordingClock final : public wbc::hal::Clock {
  public:
@@ -297,11 +309,14 @@ TEST_CASE("GIVEN SCHED_FIFO, pinning and mlockall requested WHEN prepared THEN e
     CPU_ZERO(&set);
     sched_getaffinity(0, sizeof set, &set);
     if (r.cpu_applied != (CPU_COUNT(&set) == 1 && CPU_ISSET(cfg.cpu, &set))) bad |= 8;
-    if (!r.lock_applied && r.lock_errno != EPERM && r.lock_errno != ENOMEM && r.lock_errno != EAGAIN) bad |= 16;
+    if (!r.lock_applied && r.lock_errno != EPERM && r.lock_errno != ENOMEM && r.lock_errno != EAGAIN && r.lock_errno != ENOTSUP)
+      bad |= 16;
+    if (r.lock_applied && lockedKb() <= 0) bad |= 16;  // really in force: the kernel counts locked pages
     char msg[1024];
     wbc::hal::formatRtReport(cfg, r, msg, sizeof msg);
     if (!r.fifo_applied && std::strstr(msg, "CAP_SYS_NICE") == nullptr) bad |= 32;
-    if (!r.lock_applied && std::strstr(msg, "RLIMIT_MEMLOCK") == nullptr) bad |= 64;
+    if (!r.lock_applied && r.lock_errno != ENOTSUP && std::strstr(msg, "RLIMIT_MEMLOCK") == nullptr) bad |= 64;
+    if (r.lock_errno == ENOTSUP && std::strstr(msg, "AddressSanitizer") == nullptr) bad |= 64;
     if (r.fifo_applied && std::strstr(msg, "SCHED_FIFO priority 1: applied") == nullptr) bad |= 32;
     if (r.lock_applied && std::strstr(msg, "mlockall: applied") == nullptr) bad |= 64;
     const std::size_t len = std::strlen(msg);
@@ -347,7 +362,7 @@ TEST_CASE("GIVEN a process without real-time privileges WHEN SCHED_FIFO and mloc
     int bad = 0;
     if (wbc::hal::prepareRealtimeThread(cfg, &r) != HalStatus::kSchedulingFailed) bad |= 1;
     if (r.fifo_applied || r.fifo_errno != EPERM) bad |= 2;
-    if (r.lock_applied || r.lock_errno != EPERM) bad |= 4;
+    if (r.lock_applied || (r.lock_errno != EPERM && r.lock_errno != ENOTSUP)) bad |= 4;  // ENOTSUP: ASan build
     char msg[1024];
     wbc::hal::formatRtReport(cfg, r, msg, sizeof msg);
     const std::size_t len = std::strlen(msg);
@@ -371,6 +386,10 @@ TEST_CASE("GIVEN a process without real-time privileges WHEN SCHED_FIFO and mloc
   CHECK(std::strstr(msg, "SCHED_FIFO priority 80: refused (") != nullptr);
   CHECK(std::strstr(msg, "CAP_SYS_NICE") != nullptr);
   CHECK(std::strstr(msg, "ulimit -r") != nullptr);
-  CHECK(std::strstr(msg, "mlockall: refused (") != nullptr);
-  CHECK(std::strstr(msg, "RLIMIT_MEMLOCK") != nullptr);
+  if (std::strstr(msg, "AddressSanitizer") == nullptr) {
+    CHECK(std::strstr(msg, "mlockall: refused (") != nullptr);
+    CHECK(std::strstr(msg, "RLIMIT_MEMLOCK") != nullptr);
+  } else {
+    CHECK(std::strstr(msg, "mlockall: not supported in this build") != nullptr);
+  }
 }
