@@ -40,6 +40,24 @@ if(TARGET wbc_simbody_plant)
 endif()
 # ---- END test_simbody_plant ----------------------------------------------------------------
 
+# ---- BEGIN test_scenarios (host-sim; owner: controller) ------------------------------------
+# The simulated experiments with thresholds: stand, noisy stand, sway with/without feedforward,
+# pushes from four sides, single support. ~40 s in host-release. Under the sanitizers (-O0, ~30x
+# slower) only the smoke run and the option checks; the controller code itself is covered
+# under ASan/UBSan by the core unit tests.
+if(TARGET wbc_scenarios)
+  add_executable(test_scenarios test_scenarios.cpp ../core/doctest_main.cpp)
+  target_link_libraries(test_scenarios PRIVATE wbc_scenarios)
+  target_compile_options(test_scenarios PRIVATE -Wall -Wextra -Werror)
+  if(WBC_SANITIZE)
+    add_test(NAME test_scenarios COMMAND test_scenarios "--test-case=smoke*,*bad scenario options*")
+  else()
+    add_test(NAME test_scenarios COMMAND test_scenarios)
+  endif()
+  set_tests_properties(test_scenarios PROPERTIES LABELS "host;simbody;scenario" TIMEOUT 1200)
+endif()
+# ---- END test_scenarios --------------------------------------------------------------------
+
 # urdfdom's parser leaks a little (inside liburdfdom_model); keep LeakSanitizer on for our code.
 get_property(wbc_host_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${wbc_host_tests} PROPERTIES
