@@ -266,6 +266,7 @@ mount -t devpts devpts /host/dev/pts 2>/dev/null || true
 mount -t tmpfs tmpfs /host/dev/shm 2>/dev/null || true
 mount -t tmpfs tmpfs /host/tmp
 mount -t tmpfs tmpfs /host/run
+mkdir -p "/host$REPO" 2>/dev/null  # the mount point, when the repository is under /tmp or /run (fresh tmpfs)
 mount -t 9p -o trans=virtio,version=9p2000.L,msize=512000,cache=mmap repo "/host$REPO" || report 125
 cp /cmd /host/run/vcan-run-cmd
 chroot /host /bin/sh -c 'cd "$1" && exec /bin/bash /run/vcan-run-cmd' sh "$PWD_IN"
