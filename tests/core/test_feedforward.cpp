@@ -6,6 +6,7 @@
 
 #include "balance_fixture.hpp"
 #include "wbc/core/control/feedforward.hpp"
+#include "wbc/core/small_lu.hpp"
 
 using namespace wbc;
 using namespace wbc::control;
@@ -105,4 +106,47 @@ TEST_CASE("GIVEN a null-space joint that does not complete J WHEN the feedforwar
   CHECK(ff.compute(d, in, F, tau) == Status::kSingular);
   CHECK(F.norm() == 0.0);
   CHECK(tau.norm() == 0.0);
+}
+
+TEST_CASE("GIVEN random states WHEN M_c and C_c act through the T_c products THEN they match the matrices of eq. (1)") {
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  static tl::Data full, ctrl;
+  for (int trial = 0; trial < 20; ++trial) {
+    const tl::RobotState s = randomState(rng);
+    REQUIRE(computeAllTerms(toroModel(), full, s) == Status::kOk);
+    REQUIRE(computeControlTerms(toroModel(), ctrl, s) == Status::kOk);
+    VectorV x;
+    for (int i = 0; i < kNv; ++i) x[i] = u(rng);
+    const VectorV Mx = applyComTransformTransposed(ctrl, VectorV(ctrl.mass_matrix * applyComTransform(ctrl, x)));
+    const VectorV Cx = applyComTransformTransposed(
+        ctrl, VectorV(ctrl.coriolis_matrix * applyComTransform(ctrl, x) + ctrl.mass_matrix * applyComTransformDot(ctrl, x)));
+    CHECK(relativeError(Mx, VectorV(full.mass_matrix_com * x)) < 1e-12);
+    CHECK(relativeError(Cx, VectorV(full.coriolis_matrix_com * x)) < 1e-12);
+    CHECK(relativeError(ctrl.frame_joint_jacobian_com[tl::kRightHandTcp], full.frame_joint_jacobian_com[tl::kRightHandTcp]) == 0.0);
+    CHECK(relativeError(ctrl.gravity_com, full.gravity_com) == 0.0);
+  }
+}
+
+TEST_CASE("GIVEN random and singular matrices WHEN factored by SmallLu THEN solves match and singularity is reported") {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  static SmallLu<25> lu;
+  for (int trial = 0; trial < 50; ++trial) {
+    MatrixRC<25, 25> A;
+    for (int i = 0; i < 25; ++i)
+      for (int j = 0; j < 25; ++j) A(i, j) = u(rng);
+    VectorN<25> b;
+    for (int i = 0; i < 25; ++i) b[i] = u(rng);
+    REQUIRE(lu.factor(A));
+    CHECK((A * lu.solve(b) - b).norm() < 1e-10 * b.norm() * A.norm());
+    CHECK((A.transpose() * lu.solveTransposed(b) - b).norm() < 1e-10 * b.norm() * A.norm());
+    A.row(7) = 2.0 * A.row(3);  // rank deficient
+    CHECK_FALSE(lu.factor(A));
+    CHECK_FALSE(lu.valid());
+  }
+  MatrixRC<25, 25> bad = MatrixRC<25, 25>::Identity();
+  bad(2, 2) = std::nan("");
+  CHECK_FALSE(lu.factor(bad));
+  CHECK_FALSE(lu.factor(MatrixRC<25, 25>::Zero()));
 }

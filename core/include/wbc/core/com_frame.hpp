@@ -43,8 +43,11 @@ void multiplyComTransformTransposedLeft(Mat& X, const Matrix3& R, const MatrixRC
 
 }  // namespace detail
 
+/// The CoM-frame transform T_c and its derivative, g_c, v_c, and eq. (2)'s Ad_i, J_i and their
+/// derivatives for `frames`; everything of computeComFrameDynamics except the matrices M_c
+/// and C_c (the controller needs only their products, see applyComTransform*).
 template <int NJ, int NF>
-Status computeComFrameDynamics(const Model<NJ, NF>& model, Data<NJ, NF>& data, FrameMask frames) {
+Status computeComFrameKinematics(const Model<NJ, NF>& model, Data<NJ, NF>& data, FrameMask frames) {
   (void)model;
   if (!data.kinematics_valid || !data.composite_inertia_valid) return Status::kKinematicsNotComputed;
   const Vector3& x_b = data.X_world_body[0].translation;
@@ -59,6 +62,37 @@ Status computeComFrameDynamics(const Model<NJ, NF>& model, Data<NJ, NF>& data, F
   data.com_transform_B_dot.setZero();
   data.com_transform_B_dot.template topRows<3>() = -data.com_jacobian_dot.template rightCols<NJ>();
 
+  data.gravity_com.template head<6>().noalias() = A.transpose() * data.gravity.template head<6>();
+  data.gravity_com.template tail<NJ>() = data.gravity.template tail<NJ>();
+  data.gravity_com.template tail<NJ>().noalias() += data.com_transform_B.transpose() * data.gravity.template head<6>();
+
+  data.com_twist_W.template head<3>() = data.com_velocity_W;
+  data.com_twist_W.template tail<3>() = data.angular_velocity_W[0];
+
+  for (int f = 0; f < NF; ++f) {
+    if ((frames & (FrameMask{1} << f)) == 0u) continue;
+    const auto fi = static_cast<std::size_t>(f);
+    Matrix6& Ad = data.frame_adjoint_com[fi];
+    Ad.setIdentity();
+    Ad.template topRightCorner<3, 3>() = -skew(data.X_world_frame[fi].translation - data.com_W);
+    Matrix6& Ad_dot = data.frame_adjoint_com_dot[fi];
+    Ad_dot.setZero();
+    Ad_dot.template topRightCorner<3, 3>() = -skew(data.frame_twist_W[fi].template head<3>() - data.com_velocity_W);
+    auto& Ji = data.frame_joint_jacobian_com[fi];
+    Ji = data.frame_jacobian[fi].template rightCols<NJ>();
+    Ji.template topRows<3>() -= data.com_jacobian.template rightCols<NJ>();
+    auto& Ji_dot = data.frame_joint_jacobian_com_dot[fi];
+    Ji_dot = data.frame_jacobian_dot[fi].template rightCols<NJ>();
+    Ji_dot.template topRows<3>() -= data.com_jacobian_dot.template rightCols<NJ>();
+  }
+  return Status::kOk;
+}
+
+template <int NJ, int NF>
+Status computeComFrameDynamics(const Model<NJ, NF>& model, Data<NJ, NF>& data, FrameMask frames) {
+  const Status s = computeComFrameKinematics(model, data, frames);
+  if (s != Status::kOk) return s;
+  const Matrix6& A = data.com_transform_A;
   const Matrix3 R = A.template topRightCorner<3, 3>();
   const Matrix3 R_dot = data.com_transform_A_dot.template topRightCorner<3, 3>();
   const MatrixRC<3, NJ> J = data.com_jacobian.template rightCols<NJ>();
@@ -100,30 +134,36 @@ Status computeComFrameDynamics(const Model<NJ, NF>& model, Data<NJ, NF>& data, F
   for (int j = 0; j < NJ; ++j) Cc.col(6 + j) -= J_dot(0, j) * m0 + J_dot(1, j) * m1 + J_dot(2, j) * m2;
   detail::multiplyComTransformTransposedLeft<NJ>(Cc, R, J_t);
 
-  data.gravity_com.template head<6>().noalias() = A.transpose() * data.gravity.template head<6>();
-  data.gravity_com.template tail<NJ>() = data.gravity.template tail<NJ>();
-  data.gravity_com.template tail<NJ>().noalias() += data.com_transform_B.transpose() * data.gravity.template head<6>();
-
-  data.com_twist_W.template head<3>() = data.com_velocity_W;
-  data.com_twist_W.template tail<3>() = data.angular_velocity_W[0];
-
-  for (int f = 0; f < NF; ++f) {
-    if ((frames & (FrameMask{1} << f)) == 0u) continue;
-    const auto fi = static_cast<std::size_t>(f);
-    Matrix6& Ad = data.frame_adjoint_com[fi];
-    Ad.setIdentity();
-    Ad.template topRightCorner<3, 3>() = -skew(data.X_world_frame[fi].translation - data.com_W);
-    Matrix6& Ad_dot = data.frame_adjoint_com_dot[fi];
-    Ad_dot.setZero();
-    Ad_dot.template topRightCorner<3, 3>() = -skew(data.frame_twist_W[fi].template head<3>() - data.com_velocity_W);
-    auto& Ji = data.frame_joint_jacobian_com[fi];
-    Ji = data.frame_jacobian[fi].template rightCols<NJ>();
-    Ji.template topRows<3>() -= data.com_jacobian.template rightCols<NJ>();
-    auto& Ji_dot = data.frame_joint_jacobian_com_dot[fi];
-    Ji_dot = data.frame_jacobian_dot[fi].template rightCols<NJ>();
-    Ji_dot.template topRows<3>() -= data.com_jacobian_dot.template rightCols<NJ>();
-  }
   return Status::kOk;
+}
+
+/// T x with T = [[A, B], [0, I]] (the CoM-frame transform, (v_b, qdot) = T (v_c, qdot)).
+template <int NJ, int NF>
+VectorN<6 + NJ> applyComTransform(const Data<NJ, NF>& data, const VectorN<6 + NJ>& x) {
+  VectorN<6 + NJ> y;
+  y.template head<6>().noalias() = data.com_transform_A * x.template head<6>();
+  y.template head<6>().noalias() += data.com_transform_B * x.template tail<NJ>();
+  y.template tail<NJ>() = x.template tail<NJ>();
+  return y;
+}
+
+/// (dT/dt) x = ((dA/dt) x_c + (dB/dt) x_q; 0).
+template <int NJ, int NF>
+VectorN<6 + NJ> applyComTransformDot(const Data<NJ, NF>& data, const VectorN<6 + NJ>& x) {
+  VectorN<6 + NJ> y = VectorN<6 + NJ>::Zero();
+  y.template head<6>().noalias() = data.com_transform_A_dot * x.template head<6>();
+  y.template head<6>().noalias() += data.com_transform_B_dot * x.template tail<NJ>();
+  return y;
+}
+
+/// T^T y = (A^T y_b; B^T y_b + y_q).
+template <int NJ, int NF>
+VectorN<6 + NJ> applyComTransformTransposed(const Data<NJ, NF>& data, const VectorN<6 + NJ>& y) {
+  VectorN<6 + NJ> x;
+  x.template head<6>().noalias() = data.com_transform_A.transpose() * y.template head<6>();
+  x.template tail<NJ>() = y.template tail<NJ>();
+  x.template tail<NJ>().noalias() += data.com_transform_B.transpose() * y.template head<6>();
+  return x;
 }
 
 }  // namespace wbc

@@ -29,4 +29,23 @@ Status computeAllTerms(const Model<NJ, NF>& model, Data<NJ, NF>& data, const Rob
   return s;
 }
 
+/// The controller's update: computeAllTerms without the matrices M_c and C_c of eq. (1), which
+/// the controller needs only as products (M_c x = T^T M T x, C_c x = T^T (C T + M dT/dt) x, see
+/// applyComTransform*). data.mass_matrix_com and data.coriolis_matrix_com are not updated.
+template <int NJ, int NF>
+Status computeControlTerms(const Model<NJ, NF>& model, Data<NJ, NF>& data, const RobotState<NJ>& state,
+                           FrameMask frames = allFrames<NF>()) {
+  if (!model.initialized) return Status::kModelNotInitialized;
+  const Status valid = validateState(state);
+  if (valid != Status::kOk) return valid;
+  Status s = forwardKinematics(model, data, state);
+  if (s == Status::kOk) s = computeFrameJacobians(model, data, frames);
+  if (s == Status::kOk) s = computeCenterOfMass(model, data);
+  if (s == Status::kOk) s = computeMassMatrix(model, data);
+  if (s == Status::kOk) s = computeCoriolisMatrix(model, data);
+  if (s == Status::kOk) s = computeGravity(model, data);
+  if (s == Status::kOk) s = computeComFrameKinematics(model, data, frames);
+  return s;
+}
+
 }  // namespace wbc

@@ -97,4 +97,31 @@ Status forwardKinematics(const Model<NJ, NF>& model, Data<NJ, NF>& data, const R
   return Status::kOk;
 }
 
+/// Kinematics of one frame relative to the base, from the joint state alone (base at identity
+/// and at rest): its pose X_base_frame and the velocity of its origin and its angular velocity,
+/// both in base coordinates. Walks only the frame's chain (depth <= NJ), so it is far cheaper
+/// than forwardKinematics when a few frames are needed (the state estimator). No validation:
+/// the caller passes finite joint values.
+template <int NJ, int NF>
+void relativeFrameKinematics(const Model<NJ, NF>& model, const VectorN<NJ>& q, const VectorN<NJ>& qdot, int frame,
+                             Pose& X_base_frame, Vector3& velocity_base, Vector3& angular_velocity_base) {
+  const auto fi = static_cast<std::size_t>(frame);
+  std::array<int, NJ + 1> chain{};
+  int n = 0;
+  for (int b = model.frames[fi].body; b > 0; b = model.parent[static_cast<std::size_t>(b)]) chain[static_cast<std::size_t>(n++)] = b;
+  Pose X;  // base -> current body
+  Vector3 w = Vector3::Zero(), v = Vector3::Zero();
+  for (int k = n - 1; k >= 0; --k) {
+    const auto b = static_cast<std::size_t>(chain[static_cast<std::size_t>(k)]);
+    Pose Xc = X * model.X_parent_joint[b];
+    detail::rotateAboutJointAxis(Xc.rotation, model.joint_axis_kind[b], model.joint_axis[b], q[static_cast<int>(b) - 1]);
+    v += w.cross(Xc.translation - X.translation);
+    w += qdot[static_cast<int>(b) - 1] * (Xc.rotation * model.joint_axis[b]);
+    X = Xc;
+  }
+  X_base_frame = X * model.frames[fi].X_body_frame;
+  velocity_base = v + w.cross(X_base_frame.translation - X.translation);
+  angular_velocity_base = w;
+}
+
 }  // namespace wbc

@@ -102,9 +102,9 @@ class BalanceController {
     }
     RobotState<NJ> state;
     EstimatorInfo<NE> info;
-    Status s = estimator_.update(*model_, config_, balancingMask(), first, config_.control_period_s, data_, state, info);
+    Status s = estimator_.update(*model_, config_, balancingMask(), first, config_.control_period_s, state, info);
     if (s != Status::kOk) return s;
-    s = computeAllTerms(*model_, data_, state, taskFrames());
+    s = computeControlTerms(*model_, data_, state, taskFrames());
     if (s != Status::kOk) return s;
     const Matrix3 R = state.base_orientation_W.toRotationMatrix();
     const double yaw = std::atan2(R(1, 0), R(0, 0));
@@ -175,8 +175,8 @@ class BalanceController {
     // 2. State estimate (IMU + leg odometry) and 3. the dynamics of eqs. (1)-(2).
     RobotState<NJ> state;
     EstimatorInfo<NE> info;
-    Status s = estimator_.update(*model_, config_, balancingMask(), x, config_.control_period_s, data_, state, info);
-    if (s == Status::kOk) s = computeAllTerms(*model_, data_, state, taskFrames());
+    Status s = estimator_.update(*model_, config_, balancingMask(), x, config_.control_period_s, state, info);
+    if (s == Status::kOk) s = computeControlTerms(*model_, data_, state, taskFrames());
     if (s != Status::kOk) {
       safe_mode_ = true;
       return finishSafe(out, status, flags);

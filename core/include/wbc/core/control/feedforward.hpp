@@ -9,7 +9,8 @@
 ///   a  = T^-1 (d/dt v^d) - T^-1 Tdot u = (vdot_c^d; qddot^d),
 ///        J_ext qddot^d = (vdot^d - Ad vdot_c^d - Addot v_c^d - Jdot qdot^d; 0)
 /// (using d/dt T^-1 = -T^-1 Tdot T^-1). Then Lambda vdot^d + mu v^d = T^-T b with
-///   b = M a + C(q, qdot) u     (M, C of eq. 1: CoM coordinates; C multiplies the DESIRED u),
+///   b = M_c a + C_c(q, qdot) u (eq. 1's CoM coordinates; C multiplies the DESIRED u), formed
+///     as T_c^T (M T_c a + C T_c u + M dT_c/dt u) from the world-frame M and C,
 /// and because T^-T = [[I, -Ad_ext^T J_ext^-T], [0, J_ext^-T]]:
 ///   F_ff  = (Lambda_1 + Ad^T Lambda_2) vdot^d + (mu_1 + Ad^T mu_2) v^d = b_c   (first 6 rows),
 ///   tau_ff = J_ext^T (Lambda_2 vdot^d + mu_2 v^d)                          = b_q   (joint rows).
@@ -18,9 +19,9 @@
 /// With the dual-arm coordinates of eq. (6) the same holds with T~ T in place of T.
 #include <array>
 
-#include <Eigen/LU>
-
+#include "wbc/core/com_frame.hpp"
 #include "wbc/core/data.hpp"
+#include "wbc/core/small_lu.hpp"
 #include "wbc/core/status.hpp"
 
 namespace wbc::control {
@@ -42,7 +43,8 @@ class Feedforward {
   static constexpr int kNz = NJ - 6 * NE;
   static_assert(kNz >= 1, "Feedforward: needs a null-space coordinate");
 
-  /// Needs computeAllTerms (with the task frames). On kSingular, F_ff = 0 and tau_ff = 0.
+  /// Needs computeControlTerms or computeAllTerms (with the task frames). On kSingular,
+  /// F_ff = 0 and tau_ff = 0.
   template <int NF>
   Status compute(const Data<NJ, NF>& data, const FeedforwardInput<NJ, NE>& in, Vector6& F_ff, VectorN<NJ>& tau_ff) {
     for (int i = 0; i < NE; ++i) {
@@ -53,11 +55,7 @@ class Feedforward {
       J_ext_.row(6 * NE + k).setZero();
       J_ext_(6 * NE + k, in.null_joints[static_cast<std::size_t>(k)]) = 1.0;
     }
-    lu_.compute(J_ext_);
-    // Pivot ratio of the partial-pivoting LU as the singularity test (cheap; a rank-deficient
-    // [J; Z] gives a (near) zero pivot).
-    const auto pivots = lu_.matrixLU().diagonal().cwiseAbs();
-    if (!(pivots.minCoeff() > 1e-10 * pivots.maxCoeff())) {
+    if (!lu_.factor(J_ext_, 1e-10)) {
       F_ff.setZero();
       tau_ff.setZero();
       return Status::kSingular;
@@ -80,9 +78,14 @@ class Feedforward {
     VectorN<6 + NJ> u, a;
     u << in.com_twist_W, qdot_d;
     a << in.com_acceleration_W, qddot_d;
-    VectorN<6 + NJ> b;
-    b.noalias() = data.mass_matrix_com * a;
-    b.noalias() += data.coriolis_matrix_com * u;
+    // b = T^T (M T a + C T u + M Tdot u): products only, M_c and C_c are never formed.
+    const VectorN<6 + NJ> Ta = applyComTransform(data, a);
+    const VectorN<6 + NJ> Tu = applyComTransform(data, u);
+    VectorN<6 + NJ> Ta_plus = Ta + applyComTransformDot(data, u);
+    VectorN<6 + NJ> inner;
+    inner.noalias() = data.mass_matrix * Ta_plus;
+    inner.noalias() += data.coriolis_matrix * Tu;
+    const VectorN<6 + NJ> b = applyComTransformTransposed(data, inner);
     F_ff = b.template head<6>();
     tau_ff = b.template tail<NJ>();
     return Status::kOk;
@@ -93,7 +96,7 @@ class Feedforward {
 
  private:
   MatrixRC<NJ, NJ> J_ext_ = MatrixRC<NJ, NJ>::Zero();
-  Eigen::PartialPivLU<MatrixRC<NJ, NJ>> lu_{};
+  SmallLu<NJ> lu_{};
 };
 
 }  // namespace wbc::control

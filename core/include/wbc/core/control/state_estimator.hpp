@@ -39,46 +39,54 @@ class LegOdometry {
     stance_.fill(false);
   }
 
-  /// out receives the full robot state. scratch is a Data the FK pass may overwrite.
-  /// The snapshot must have been validated (finite, unit IMU quaternion).
+  /// out receives the full robot state. The snapshot must have been validated (finite, unit
+  /// IMU quaternion). Only the chains of the IMU, the balancing feet and their F/T sensors are
+  /// evaluated (relativeFrameKinematics), not a whole-body FK.
   Status update(const Model<NJ, NF>& model, const BalanceConfig<NJ, NE>& config,
                 const std::array<bool, NE>& balancing, const SensorSnapshot<NJ, NFT>& s, double dt_s,
-                Data<NJ, NF>& scratch, RobotState<NJ>& out, EstimatorInfo<NE>& info) {
+                RobotState<NJ>& out, EstimatorInfo<NE>& info) {
+    if (!model.initialized) return Status::kModelNotInitialized;
     // IMU placement relative to the base at this posture (the IMU may sit beyond joints, e.g.
-    // on the torso): FK with the base at identity and at rest gives R_base_imu(q) and the
-    // IMU's angular velocity relative to the base.
-    const auto imu = static_cast<std::size_t>(config.imu_frame);
-    RobotState<NJ> pre;
-    pre.joint_position_rad = s.joints.position_rad;
-    pre.joint_velocity_rad_s = s.joints.velocity_rad_s;
-    Status st = forwardKinematics(model, scratch, pre);
-    if (st != Status::kOk) return st;
-    const Matrix3 R_base_imu = scratch.X_world_frame[imu].rotation;
-    const Vector3 w_rel_base = scratch.frame_twist_W[imu].template tail<3>();
+    // on the torso), from the IMU's chain alone.
+    Pose X_b_imu;
+    Vector3 v_rel, w_rel_base;
+    relativeFrameKinematics(model, s.joints.position_rad, s.joints.velocity_rad_s, config.imu_frame, X_b_imu, v_rel, w_rel_base);
     const Matrix3 R_W_imu = s.imu.orientation_W_imu.normalized().toRotationMatrix();
-    const Matrix3 R_W_base = R_W_imu * R_base_imu.transpose();
-    pre.base_orientation_W = Quaternion(R_W_base).normalized();
-    pre.base_twist_W.template tail<3>() = R_W_imu * s.imu.angular_velocity_imu_rad_s - R_W_base * w_rel_base;
-    st = forwardKinematics(model, scratch, pre);
-    if (st != Status::kOk) return st;
+    const Matrix3 R_W_base = R_W_imu * X_b_imu.rotation.transpose();
+    const Vector3 w_base_W = R_W_imu * s.imu.angular_velocity_imu_rad_s - R_W_base * w_rel_base;
 
-    // Stance detection.
+    // Each end-effector's position and velocity relative to the base origin, in W, with the
+    // base at rest in translation (r_f, v_f0).
     for (int i = 0; i < NE; ++i) {
       const auto ii = static_cast<std::size_t>(i);
       const EndEffectorConfig& e = config.end_effectors[ii];
-      bool stance = balancing[ii];
+      if (!balancing[ii]) continue;
+      Pose X_bf;
+      Vector3 v_bf, w_bf;
+      relativeFrameKinematics(model, s.joints.position_rad, s.joints.velocity_rad_s, e.frame, X_bf, v_bf, w_bf);
+      rel_position_W_[ii] = R_W_base * X_bf.translation;
+      rel_velocity_W_[ii] = w_base_W.cross(rel_position_W_[ii]) + R_W_base * v_bf;
+      const Vector3 n_W = R_W_base * X_bf.rotation.col(2);
+      // Stance detection from the F/T sensor's normal force along the foot frame's z.
+      bool stance = true;
       info.normal_force_N[ii] = 0.0;
-      if (stance && e.force_torque_sensor >= 0) {
-        const Matrix3& R_sensor = scratch.X_world_frame[static_cast<std::size_t>(e.force_torque_frame)].rotation;
-        const Vector3 n_W = scratch.X_world_frame[static_cast<std::size_t>(e.frame)].rotation.col(2);
-        const Vector3 f_W = R_sensor * s.force_torque[static_cast<std::size_t>(e.force_torque_sensor)].wrench_sensor.template head<3>();
+      if (e.force_torque_sensor >= 0) {
+        Pose X_bs;
+        Vector3 v_bs, w_bs;
+        relativeFrameKinematics(model, s.joints.position_rad, s.joints.velocity_rad_s, e.force_torque_frame, X_bs, v_bs, w_bs);
+        const Vector3 f_W = R_W_base * X_bs.rotation *
+                            s.force_torque[static_cast<std::size_t>(e.force_torque_sensor)].wrench_sensor.template head<3>();
         const double fn = n_W.dot(f_W);
         info.normal_force_N[ii] = fn;
         const double threshold = stance_[ii] ? 0.5 * config.contact_force_threshold_N : config.contact_force_threshold_N;
         stance = fn > threshold;
       }
       stance_[ii] = stance;
-      info.in_stance[ii] = stance;
+    }
+    for (int i = 0; i < NE; ++i) {
+      const auto ii = static_cast<std::size_t>(i);
+      if (!balancing[ii]) stance_[ii] = false;
+      info.in_stance[ii] = stance_[ii];
     }
 
     if (!initialized_) {
@@ -88,7 +96,7 @@ class LegOdometry {
       int n = 0;
       for (int i = 0; i < NE; ++i) {
         if (!stance_[static_cast<std::size_t>(i)]) continue;
-        const Vector3& p = scratch.X_world_frame[static_cast<std::size_t>(config.end_effectors[static_cast<std::size_t>(i)].frame)].translation;
+        const Vector3& p = rel_position_W_[static_cast<std::size_t>(i)];
         mean += p;
         min_z = (n == 0 || p.z() < min_z) ? p.z() : min_z;
         ++n;
@@ -100,7 +108,7 @@ class LegOdometry {
       for (int i = 0; i < NE; ++i) {
         const auto ii = static_cast<std::size_t>(i);
         anchored_[ii] = stance_[ii];
-        if (stance_[ii]) anchor_W_[ii] = scratch.X_world_frame[static_cast<std::size_t>(config.end_effectors[ii].frame)].translation + base_position_W_;
+        if (stance_[ii]) anchor_W_[ii] = rel_position_W_[ii] + base_position_W_;
       }
       initialized_ = true;
     }
@@ -110,9 +118,8 @@ class LegOdometry {
     for (int i = 0; i < NE; ++i) {
       const auto ii = static_cast<std::size_t>(i);
       if (!stance_[ii] || !anchored_[ii]) continue;
-      const auto fi = static_cast<std::size_t>(config.end_effectors[ii].frame);
-      pos += anchor_W_[ii] - scratch.X_world_frame[fi].translation;
-      vel -= scratch.frame_twist_W[fi].template head<3>();
+      pos += anchor_W_[ii] - rel_position_W_[ii];
+      vel -= rel_velocity_W_[ii];
       ++n;
     }
     info.dead_reckoning = (n == 0);
@@ -127,13 +134,16 @@ class LegOdometry {
     for (int i = 0; i < NE; ++i) {
       const auto ii = static_cast<std::size_t>(i);
       if (stance_[ii] && !anchored_[ii]) {
-        anchor_W_[ii] = scratch.X_world_frame[static_cast<std::size_t>(config.end_effectors[ii].frame)].translation + base_position_W_;
+        anchor_W_[ii] = rel_position_W_[ii] + base_position_W_;
         anchored_[ii] = true;
       } else if (!stance_[ii]) {
         anchored_[ii] = false;
       }
     }
-    out = pre;
+    out.base_orientation_W = Quaternion(R_W_base).normalized();
+    out.joint_position_rad = s.joints.position_rad;
+    out.joint_velocity_rad_s = s.joints.velocity_rad_s;
+    out.base_twist_W.template tail<3>() = w_base_W;
     out.base_position_W = base_position_W_;
     out.base_twist_W.template head<3>() = base_velocity_W_;
     // First-order low-pass on the generalised velocity (config.velocity_filter_cutoff_Hz, 0 =
@@ -163,6 +173,8 @@ class LegOdometry {
   std::array<bool, NE> anchored_{};
   std::array<bool, NE> stance_{};
   std::array<Vector3, NE> anchor_W_{};
+  std::array<Vector3, NE> rel_position_W_{};  ///< end-effector origin - base origin, in W
+  std::array<Vector3, NE> rel_velocity_W_{};  ///< its velocity with the base at rest in translation
   Vector3 base_position_W_ = Vector3::Zero();
   Vector3 base_velocity_W_ = Vector3::Zero();
   bool velocity_filter_initialized_ = false;

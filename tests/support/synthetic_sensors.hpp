@@ -1,0 +1,70 @@
+#pragma once
+// Sensor snapshots synthesised from the core model the way the robot's sensors would report
+// them (IMU orientation/rates/specific force, foot F/T in the sensor frames), for the core
+// tests and the controller benchmark. No test framework here.
+#include "wbc/core/dynamics_update.hpp"
+#include "wbc/robots/toro_like_balance.hpp"
+
+namespace wbc::test {
+
+namespace tl = wbc::toro_like;
+
+/// The TORO-like Model from the generated header, built once.
+inline const tl::Model& syntheticModel() {
+  static tl::Model model;
+  static bool built = false;
+  if (!built) {
+    (void)tl::buildModel(model);
+    built = true;
+  }
+  return model;
+}
+
+/// Standing posture with both soles flat on z = 0, base upright with the given yaw.
+inline tl::RobotState standingState(double yaw = 0.0) {
+  tl::RobotState s;
+  s.joint_position_rad = tl::standingPosture();
+  s.base_orientation_W = Quaternion(Eigen::AngleAxisd(yaw, Vector3::UnitZ()));
+  static tl::Data d;
+  (void)computeAllTerms(syntheticModel(), d, s);
+  s.base_position_W = Vector3(0.0, 0.0, -d.X_world_frame[tl::kLeftSole].translation.z());
+  return s;
+}
+
+/// The snapshot the robot's sensors would give in `state`, with foot wrenches F_sole (W, moment
+/// about the sole origin) for left and right.
+inline tl::Snapshot synthesizeSnapshot(const tl::RobotState& state, const Vector6& F_left_W, const Vector6& F_right_W) {
+  static tl::Data d;
+  (void)computeAllTerms(syntheticModel(), d, state);
+  tl::Snapshot x;
+  x.joints.position_rad = state.joint_position_rad;
+  x.joints.velocity_rad_s = state.joint_velocity_rad_s;
+  x.joints.health.fill(ChannelHealth::kOk);
+  const Pose& X_imu = d.X_world_frame[tl::kImu];
+  x.imu.orientation_W_imu = Quaternion(X_imu.rotation).normalized();
+  x.imu.angular_velocity_imu_rad_s = X_imu.rotation.transpose() * d.frame_twist_W[tl::kImu].tail<3>();
+  x.imu.linear_acceleration_imu_m_s2 = X_imu.rotation.transpose() * Vector3(0.0, 0.0, 9.81);
+  x.imu.health = ChannelHealth::kOk;
+  const int sole[2] = {tl::kLeftSole, tl::kRightSole};
+  const int ft[2] = {tl::kLeftFootFt, tl::kRightFootFt};
+  const Vector6 F[2] = {F_left_W, F_right_W};
+  for (int k = 0; k < 2; ++k) {
+    const Pose& S = d.X_world_frame[static_cast<std::size_t>(sole[k])];
+    const Pose& T = d.X_world_frame[static_cast<std::size_t>(ft[k])];
+    const Vector3 f = F[k].head<3>();
+    const Vector3 m_ft = F[k].tail<3>() + (S.translation - T.translation).cross(f);
+    x.force_torque[static_cast<std::size_t>(k)].wrench_sensor << T.rotation.transpose() * f, T.rotation.transpose() * m_ft;
+    x.force_torque[static_cast<std::size_t>(k)].health = ChannelHealth::kOk;
+  }
+  return x;
+}
+
+/// Standing snapshot with the weight split evenly under the soles.
+inline tl::Snapshot standingSnapshot(const tl::RobotState& s) {
+  const double half = 0.5 * syntheticModel().total_mass_kg * 9.81;
+  Vector6 F = Vector6::Zero();
+  F[2] = half;
+  return synthesizeSnapshot(s, F, F);
+}
+
+}  // namespace wbc::test
