@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "scenario.hpp"
 
 #ifndef WBC_SOURCE_DIR
@@ -61,6 +63,8 @@ struct Row {
 };
 
 void printProgress(const std::string& name, double t, double T) {
+  static const bool tty = isatty(STDERR_FILENO) != 0;
+  if (!tty) return;  // logs get one line per run (below), not a redrawn bar
   const int width = 30;
   const int done = static_cast<int>(width * t / T);
   std::fprintf(stderr, "\r  %-22s [%-*.*s] %5.1f / %.0f s", name.c_str(), width, done, "==============================", t, T);
@@ -183,7 +187,7 @@ int main(int argc, char** argv) {
             if (q.fell) break;
             survived = f;
           }
-          std::fprintf(stderr, "\r%80s\r", "");
+          if (isatty(STDERR_FILENO) != 0) std::fprintf(stderr, "\r%80s\r", "");
           char line[160];
           std::snprintf(line, sizeof line, "  %-6s largest survived: %6.1f N s  (%.0f N for %.2f s)", wbc::sim::pushDirectionName(d),
                         survived * o.push_duration_s, survived, o.push_duration_s);
@@ -222,7 +226,9 @@ int main(int argc, char** argv) {
   std::printf("\nCoM errors: ground-truth CoM against the desired CoM (stand: after 2 s; sway: lateral, after 4 s).\n");
   std::printf("CSV logs in %s\n", out.string().c_str());
   if (plots) {
-    const std::string cmd = "python3 '" WBC_SOURCE_DIR "/scripts/plot_scenarios.py' '" + out.string() + "'";
+    // Debian's interpreter first (it has python3-matplotlib); an unrelated python3 on PATH may not.
+    const std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+    const std::string cmd = python + " '" WBC_SOURCE_DIR "/scripts/plot_scenarios.py' '" + out.string() + "'";
     if (std::system(cmd.c_str()) != 0)
       std::fprintf(stderr, "wbc_sim: plotting failed (needs python3-matplotlib; run scripts/install-deps.sh)\n");
   }

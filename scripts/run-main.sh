@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
-# README "command 1": installs the dependencies, builds the host release, and runs the dynamics
-# demo (model summary and timings of the whole-body dynamics update) and its benchmark.
+# README "command 1": installs the dependencies, builds the host release, and runs the
+# simulated experiments: wbc_sim runs the core balancing controller closed-loop on the Simbody
+# TORO-like robot (1 kHz, ZOH, through the HAL) in every scenario -- stand 30 s, CoM sway with
+# the feedforward on and off, pushes from four sides with the largest survived impulse, single
+# support -- prints a summary table and writes CSV logs and PNG plots to wbc_sim_out/.
 #
-#   bash scripts/run-main.sh [BENCHMARK ARGS...]   e.g. --benchmark_filter=ComputeAllTerms
+#   bash scripts/run-main.sh [WBC_SIM OPTIONS...]     e.g. --quick, --scenario push, --noise
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
@@ -18,14 +21,7 @@ bash scripts/install-deps.sh
 
 banner "configure + build host-release (-O3 -DNDEBUG)"
 cmake --preset host-release
-cmake --build --preset host-release -j2
+cmake --build --preset host-release -j2 --target wbc_sim
 
-banner "dynamics demo: build/host-release/tools/wbc_dynamics_demo"
-build/host-release/tools/wbc_dynamics_demo
-
-banner "benchmark: build/host-release/bench/wbc_bench_dynamics (Google Benchmark)"
-build/host-release/bench/wbc_bench_dynamics "$@"
-
-banner "done"
-echo "This issue delivers the controller core's dynamics (demo and benchmark above)."
-echo "The Simbody humanoid simulator that runs the controller (host-sim/) comes in a later issue."
+banner "simulated experiments: build/host-release/host-sim/wbc_sim $*"
+build/host-release/host-sim/wbc_sim "$@"

@@ -11,6 +11,9 @@
 #   armhf-linux    configure + build + ctest, the tests run under qemu-arm (qemu-user)
 #   cortex-m7      configure + build (the POST_BUILD symbol check fails the build if an image
 #                  links a real allocator or exception machinery) + ctest under qemu-system-arm
+#   vcan           the SocketCAN tests (ctest -L vcan) on real vcan: native where the kernel has
+#                  it, otherwise in a small qemu VM (scripts/vcan-run.sh)
+#   fuzz           libFuzzer targets (clang, ASan + UBSan): saved corpus + a short bounded session
 #
 # Environment: WBC_FRESH=1 reconfigures every preset from scratch (cmake --fresh);
 #              WBC_STAGES="cortex-m7 armhf-linux" runs only the named stages (for local use).
