@@ -2,6 +2,7 @@
 # cortex-m7 preset (toolchains/cortex-m7-none-eabi.cmake sets WBC_BAREMETAL=ON).
 #
 #   wbc_baremetal_proof          the controller core (wbc_core): buildModel + computeAllTerms
+#   wbc_baremetal_controller     the balancing controller: configure, activate, 200 steps
 #   wbc_baremetal_eigen_smoke    libm + Eigen 31x31 GEMM + 31x31 LLT, without the core
 #   wbc_baremetal_trap_selftest  takes one allocation path per run and must hit "HEAP TRAP";
 #                                also checks the fault reporter and the stack-overflow guard
@@ -81,6 +82,15 @@ add_test(NAME baremetal_proof
           ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:wbc_baremetal_proof>)
 set_tests_properties(baremetal_proof PROPERTIES
   FAIL_REGULAR_EXPRESSION "${WBC_BM_FATAL_OUTPUT}" TIMEOUT 300)
+
+# ---- the balancing controller on the target ---------------------------------------------
+wbc_baremetal_image(wbc_baremetal_controller controller_step.cpp)
+target_link_libraries(wbc_baremetal_controller PRIVATE wbc_core)
+add_test(NAME baremetal_controller
+  COMMAND ${WBC_BASH} ${WBC_BM_RUN_EXPECT} --pass "controller: OK" "stack high-water" --
+          ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:wbc_baremetal_controller>)
+set_tests_properties(baremetal_controller PROPERTIES
+  FAIL_REGULAR_EXPRESSION "${WBC_BM_FATAL_OUTPUT}" TIMEOUT 600)
 
 # ---- Eigen GEMM / LLT without the core --------------------------------------------------
 wbc_baremetal_image(wbc_baremetal_eigen_smoke eigen_smoke.cpp)
