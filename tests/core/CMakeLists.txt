@@ -15,12 +15,8 @@ wbc_add_core_test(test_com_frame test_com_frame.cpp)
 wbc_add_core_test(test_no_allocation test_no_allocation.cpp alloc_counter.cpp)
 target_compile_options(test_no_allocation PRIVATE -include ${CMAKE_CURRENT_SOURCE_DIR}/eigen_assert_hook.hpp)
 wbc_add_core_test(test_bad_input test_bad_input.cpp)
-# The QP's multiplier check fails on aarch64 in a degenerate relaxed case (multipliers not
-# unique; FMA contraction changes which ones are found): host only until that is resolved.
-if(NOT CMAKE_CROSSCOMPILING)
-  wbc_add_core_test(test_active_set_qp test_active_set_qp.cpp alloc_counter.cpp)
-  target_compile_options(test_active_set_qp PRIVATE -include ${CMAKE_CURRENT_SOURCE_DIR}/eigen_assert_hook.hpp)
-endif()
+wbc_add_core_test(test_active_set_qp test_active_set_qp.cpp alloc_counter.cpp)
+target_compile_options(test_active_set_qp PRIVATE -include ${CMAKE_CURRENT_SOURCE_DIR}/eigen_assert_hook.hpp)
 
 # Balancing controller (issue 3): compliances, QP wrench distribution, feedforward, controller.
 wbc_add_core_test(test_control_compliance test_control_compliance.cpp)

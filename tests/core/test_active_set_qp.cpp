@@ -650,6 +650,7 @@ TEST_CASE("GIVEN contradicting inequalities WHEN solved THEN kInfeasibleRelaxed 
     REQUIRE(qp.config().slack_weight == 1e3);
     QpResult<3, 1, 6> r;
     const EigenAssertWatch watch;
+    int compared_lambda = 0;
     for (int trial = 0; trial < 100; ++trial) {
       auto p = randomFeasible<3, 1, 6>(rng, n_eq(rng), n_in(rng), 0.4);
       Eigen::Matrix<double, 1, 3> a(u(rng), u(rng), u(rng));
@@ -663,16 +664,30 @@ TEST_CASE("GIVEN contradicting inequalities WHEN solved THEN kInfeasibleRelaxed 
       for (int i = 0; i < p.num_ineq; ++i)
         if (!r.relaxed_in[static_cast<std::size_t>(i)]) CHECK(p.A_in.row(i).dot(r.x) - p.b_in[i] >= -1e-9);
       const Dense d = toDense(p);
-      const Oracle o = bruteForce(liftedProblem(d, 1e3, r.relaxed_in), 1e-9);
+      const Dense lifted = liftedProblem(d, 1e3, r.relaxed_in);
+      const Oracle o = bruteForce(lifted, 1e-9);
       REQUIRE(o.found);
       CHECK(relErr(r.x, o.x.head(3)) < 1e-9);
-      CHECK(relErr(r.lambda_in.head(p.num_ineq), o.lambda_in) < 1e-8);
+      // Multipliers are unique only when the lifted problem's active rows are independent; in a
+      // degenerate case (seen on aarch64, where FMA contraction changes which of the equivalent
+      // multiplier sets is found) only the KKT conditions below can be asked for.
+      Eigen::MatrixXd act = lifted.A_eq;
+      for (Eigen::Index i = 0; i < lifted.A_in.rows(); ++i)
+        if (std::fabs(lifted.A_in.row(i).dot(o.x) - lifted.b_in[i]) < 1e-9) {
+          act.conservativeResize(act.rows() + 1, Eigen::NoChange);
+          act.row(act.rows() - 1) = lifted.A_in.row(i);
+        }
+      if (Eigen::FullPivLU<Eigen::MatrixXd>(act).rank() == act.rows()) {
+        ++compared_lambda;
+        CHECK(relErr(r.lambda_in.head(p.num_ineq), o.lambda_in) < 1e-8);
+      }
       const Eigen::VectorXd s = o.x.tail(p.num_ineq);
       CHECK(r.max_violation == doctest::Approx(std::max(0.0, s.maxCoeff())).epsilon(1e-8));
       CHECK(r.max_violation >= gap - 1e-9);  // at least the gap has to be violated
       CHECK(kkt(p, r).stationarity < 1e-10);
       CHECK(kkt(p, r).min_lambda >= 0.0);
     }
+    CHECK(compared_lambda >= 60);
     CHECK(watch.fired() == 0);
   }
   SUBCASE("random infeasible medium problems: the relaxed KKT conditions hold") {
