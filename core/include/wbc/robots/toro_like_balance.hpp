@@ -80,10 +80,6 @@ inline BalanceConfig defaultBalanceConfig() {
   c.imu_frame = kImu;
   c.null_space_joints = {kTorsoYaw};
   c.gains = defaultBalanceGains();
-  // Foot-moment regularisation 0.03 / (N m)^2 (generic default 1e-3): with the CoP saturated
-  // after a push, the weaker value lets the lateral CoPs of both feet chatter corner to corner
-  // (~10 Hz); 0.03 removes it at a 15 N s push (and costs the back push 25 -> 20 N s).
-  c.distribution.moment_regularization = 0.03;
   // 100 Hz velocity low-pass: without it the CoM damping (450 N s/m) on leg-odometry velocity
   // and the stiff foot contact form a ~130 Hz limit cycle through the 1 ms loop delay.
   c.velocity_filter_cutoff_Hz = 100.0;
