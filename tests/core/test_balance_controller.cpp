@@ -270,6 +270,33 @@ TEST_CASE("GIVEN a CoM offset WHEN gains, the CoM set-point or the feedforward s
   CHECK(rig.ctrl.gains().com_hip.stiffness_translational_N_m[0] == doctest::Approx(4000.0));
 }
 
+TEST_CASE("GIVEN a hip trajectory sample WHEN stepping THEN the hip compliance damps towards its rate and the feedforward follows its acceleration (PD+)") {
+  static Rig rig;
+  const tl::Snapshot x = standingSnapshot(standingState());
+  REQUIRE(rig.activate(testConfig(), x) == Status::kOk);
+  REQUIRE(rig.step(x) == Status::kOk);
+  const Quaternion hip = rig.ctrl.telemetry().hip_orientation_W;
+  CHECK(rig.ctrl.telemetry().com_compliance_wrench.tail<3>().norm() < 1e-9);
+  // A desired yaw rate with the robot at rest: the damping term D_R (w - w_d) alone.
+  REQUIRE(rig.ctrl.setHipTrajectory(hip, Vector3(0.0, 0.0, 0.1), Vector3::Zero()));
+  REQUIRE(rig.step(x) == Status::kOk);
+  const double d_z = testConfig().gains.com_hip.damping_rotational_Nms_rad.z();
+  CHECK(rig.ctrl.telemetry().com_compliance_wrench[5] == doctest::Approx(-d_z * 0.1).epsilon(1e-6));
+  // A desired yaw acceleration: the feedforward's CoM moment about z is the inertia it takes.
+  REQUIRE(rig.ctrl.setHipTrajectory(hip, Vector3::Zero(), Vector3(0.0, 0.0, 1.0)));
+  REQUIRE(rig.step(x) == Status::kOk);
+  const Vector6 F_ff = rig.ctrl.telemetry().feedforward_wrench;
+  CHECK(F_ff[5] > 1.0);  // kg m^2 * rad/s^2: the body and the attached hands turning
+  CHECK(F_ff.head<3>().norm() < 0.05 * F_ff[5]);
+  // Bad samples are refused and change nothing.
+  Quaternion twice = hip;
+  twice.coeffs() *= 2.0;
+  CHECK_FALSE(rig.ctrl.setHipTrajectory(twice, Vector3::Zero(), Vector3::Zero()));
+  CHECK_FALSE(rig.ctrl.setHipTrajectory(hip, Vector3(std::nan(""), 0.0, 0.0), Vector3::Zero()));
+  REQUIRE(rig.step(x) == Status::kOk);
+  CHECK(rig.ctrl.telemetry().feedforward_wrench[5] == doctest::Approx(F_ff[5]).epsilon(1e-9));
+}
+
 TEST_CASE("GIVEN an active controller WHEN steps run THEN nothing allocates") {
   static Rig rig;
   const tl::Snapshot x = standingSnapshot(standingState());

@@ -109,6 +109,8 @@ class BalanceController {
     const Matrix3 R = state.base_orientation_W.toRotationMatrix();
     const double yaw = std::atan2(R(1, 0), R(0, 0));
     hip_desired_ = Quaternion(Eigen::AngleAxisd(yaw, Vector3::UnitZ()));
+    hip_w_d_.setZero();
+    hip_wdot_d_.setZero();
     com_move_.hold(data_.com_W);
     com_stream_active_ = false;
     const Matrix3 R_d = hip_desired_.toRotationMatrix();
@@ -200,8 +202,8 @@ class BalanceController {
     FrameReference com_ref;
     com_ref.position_W = xc_d;
     com_ref.orientation_W = hip_desired_;
-    com_ref.twist_W << vc_d, Vector3::Zero();
-    com_ref.acceleration_W << ac_d, Vector3::Zero();
+    com_ref.twist_W << vc_d, hip_w_d_;
+    com_ref.acceleration_W << ac_d, hip_wdot_d_;
     const Vector6 F_c = complianceWrench(data_.com_W, state.base_orientation_W, data_.com_twist_W, com_ref, gains_now_.com_hip);
 
     FeedforwardInput<NJ, NE> ff_in;
@@ -375,6 +377,19 @@ class BalanceController {
     com_stream_a_ = a;
     return true;
   }
+  /// A planner's hip (CoM-frame) orientation trajectory sample: orientation, angular velocity
+  /// and acceleration in W, held until the next sample; the hip compliance and the feedforward
+  /// (PD+) follow it, and the references attached to the CoM frame turn with it. false (nothing
+  /// changes) on non-finite values or a quaternion off unit norm by more than 1e-6.
+  bool setHipTrajectory(const Quaternion& orientation_W, const Vector3& w_W, const Vector3& wdot_W) {
+    if (!orientation_W.coeffs().allFinite() || !w_W.allFinite() || !wdot_W.allFinite() ||
+        std::abs(orientation_W.norm() - 1.0) > 1e-6)
+      return false;
+    hip_desired_ = orientation_W.normalized();
+    hip_w_d_ = w_W;
+    hip_wdot_d_ = wdot_W;
+    return true;
+  }
   /// Moves an interaction end-effector's reference by delta_W (minimum jerk, duration_s).
   bool moveEndEffector(int ee, const Vector3& delta_W, double duration_s) {
     if (ee < 0 || ee >= NE || !delta_W.allFinite() || !(duration_s > 0.0)) return false;
@@ -475,7 +490,7 @@ class BalanceController {
   }
 
   /// Reference of end-effector i: attached to the desired CoM frame (hands) or fixed in W
-  /// (a lifted foot). The hip reference does not rotate (w_c^d = 0).
+  /// (a lifted foot).
   FrameReference endEffectorReference(int i, const Vector3& xc_d, const Vector3& vc_d, const Vector3& ac_d,
                                       const Matrix3& R_d) const {
     const auto ii = static_cast<std::size_t>(i);
@@ -483,10 +498,14 @@ class BalanceController {
     Vector3 p, v, a;
     ee_move_[ii].sample(p, v, a);
     if (ee_attached_to_com_[ii]) {
-      ref.position_W = xc_d + R_d * p;
+      // Rigidly attached to the desired CoM frame (x_c^d, R_d) turning at w_d: r = R_d p.
+      const Vector3 r = R_d * p, rv = R_d * v;
+      const Vector3& w = hip_w_d_;
+      const Vector3& wd = hip_wdot_d_;
+      ref.position_W = xc_d + r;
       ref.orientation_W = Quaternion(R_d) * ee_orientation_C_[ii];
-      ref.twist_W << vc_d + R_d * v, Vector3::Zero();
-      ref.acceleration_W << ac_d + R_d * a, Vector3::Zero();
+      ref.twist_W << vc_d + w.cross(r) + rv, w;
+      ref.acceleration_W << ac_d + wd.cross(r) + w.cross(w.cross(r)) + 2.0 * w.cross(rv) + R_d * a, wd;
     } else {
       ref.position_W = p;
       ref.orientation_W = ee_orientation_C_[ii];
@@ -557,6 +576,7 @@ class BalanceController {
   std::uint32_t cycle_ = 0;
   // references
   Quaternion hip_desired_ = Quaternion::Identity();
+  Vector3 hip_w_d_ = Vector3::Zero(), hip_wdot_d_ = Vector3::Zero();
   MinimumJerkMove com_move_{};
   bool com_stream_active_ = false;
   Vector3 com_stream_x_ = Vector3::Zero(), com_stream_v_ = Vector3::Zero(), com_stream_a_ = Vector3::Zero();
