@@ -186,7 +186,6 @@ ScenarioResult runScenario(const ScenarioOptions& o) {
                                  0.5 * (controller->data().X_world_frame[tl::kLeftSole].translation +
                                         controller->data().X_world_frame[tl::kRightSole].translation);
   const Vector3d com0_desired = controller->telemetry().com_desired_W;
-  const Vector3d com_start = controller->data().com_W;
   const Vector3d right_sole0 = truth.sole_position_W[1];
   const Vector3d left_sole_odom = controller->data().X_world_frame[tl::kLeftSole].translation;
 
@@ -281,9 +280,6 @@ ScenarioResult runScenario(const ScenarioOptions& o) {
     if (tel.flags & control::kFlagTorqueLimited) ++res.torque_limited_cycles;
     if (csv.is_open() && k % static_cast<std::uint64_t>(o.log_every) == 0) {
       Eigen::Index qd_joint = 0;
-      const Matrix3 Rl = truth.sole_orientation_W[0].toRotationMatrix(), Rr = truth.sole_orientation_W[1].toRotationMatrix();
-      (void)Rl;
-      (void)Rr;
       csv << tn << ',' << truth.com_W.x() << ',' << truth.com_W.y() << ',' << truth.com_W.z() << ',' << des_W.x() << ','
           << des_W.y() << ',' << des_W.z() << ',' << est_W.x() << ',' << est_W.y() << ',' << est_W.z() << ','
           << truth.foot_wrench_W[0][2] << ',' << truth.foot_wrench_W[1][2] << ',' << truth.foot_cop_W[0].x() << ','
@@ -317,7 +313,6 @@ ScenarioResult runScenario(const ScenarioOptions& o) {
   res.step_time_median_us = percentile(step_us, 0.5);
   res.step_time_p999_us = percentile(step_us, 0.999);
   res.step_time_max_us = step_us.empty() ? 0.0 : *std::max_element(step_us.begin(), step_us.end());
-  (void)com_start;
   return res;
 }
 

@@ -178,11 +178,10 @@ int main(int argc, char** argv) {
           // Largest survived impulse: the force of a 0.2 s push raised in 25 N steps until a fall.
           double survived = r.fell ? 0.0 : o.push_force_N;
           ScenarioOptions s = o;
-          s.csv_path.clear();
+          s.csv_path = (out / (name + "_search.csv")).string();  // the last search run's log
           for (double f = o.push_force_N + 25.0; !r.fell && f <= 600.0; f += 25.0) {
             s.push_force_N = f;
             s.progress = [&](double t, double T) { printProgress(name + " " + std::to_string(static_cast<int>(f)) + " N", t, T); };
-            s.csv_path = (out / (name + "_search.csv")).string();
             const ScenarioResult q = wbc::sim::runScenario(s);
             if (q.fell) break;
             survived = f;

@@ -13,9 +13,12 @@
 
 namespace wbc {
 
+namespace detail {
+/// The shared pipeline of computeAllTerms and computeControlTerms; with_com_matrices selects
+/// computeComFrameDynamics (M_c, C_c formed) or computeComFrameKinematics (not formed).
 template <int NJ, int NF>
-Status computeAllTerms(const Model<NJ, NF>& model, Data<NJ, NF>& data, const RobotState<NJ>& state,
-                       FrameMask frames = allFrames<NF>()) {
+Status computeTerms(const Model<NJ, NF>& model, Data<NJ, NF>& data, const RobotState<NJ>& state, FrameMask frames,
+                    bool with_com_matrices) {
   if (!model.initialized) return Status::kModelNotInitialized;
   const Status valid = validateState(state);
   if (valid != Status::kOk) return valid;  // before touching data
@@ -25,8 +28,16 @@ Status computeAllTerms(const Model<NJ, NF>& model, Data<NJ, NF>& data, const Rob
   if (s == Status::kOk) s = computeMassMatrix(model, data);
   if (s == Status::kOk) s = computeCoriolisMatrix(model, data);
   if (s == Status::kOk) s = computeGravity(model, data);
-  if (s == Status::kOk) s = computeComFrameDynamics(model, data, frames);
+  if (s == Status::kOk)
+    s = with_com_matrices ? computeComFrameDynamics(model, data, frames) : computeComFrameKinematics(model, data, frames);
   return s;
+}
+}  // namespace detail
+
+template <int NJ, int NF>
+Status computeAllTerms(const Model<NJ, NF>& model, Data<NJ, NF>& data, const RobotState<NJ>& state,
+                       FrameMask frames = allFrames<NF>()) {
+  return detail::computeTerms(model, data, state, frames, true);
 }
 
 /// The controller's update: computeAllTerms without the matrices M_c and C_c of eq. (1), which
@@ -35,17 +46,7 @@ Status computeAllTerms(const Model<NJ, NF>& model, Data<NJ, NF>& data, const Rob
 template <int NJ, int NF>
 Status computeControlTerms(const Model<NJ, NF>& model, Data<NJ, NF>& data, const RobotState<NJ>& state,
                            FrameMask frames = allFrames<NF>()) {
-  if (!model.initialized) return Status::kModelNotInitialized;
-  const Status valid = validateState(state);
-  if (valid != Status::kOk) return valid;
-  Status s = forwardKinematics(model, data, state);
-  if (s == Status::kOk) s = computeFrameJacobians(model, data, frames);
-  if (s == Status::kOk) s = computeCenterOfMass(model, data);
-  if (s == Status::kOk) s = computeMassMatrix(model, data);
-  if (s == Status::kOk) s = computeCoriolisMatrix(model, data);
-  if (s == Status::kOk) s = computeGravity(model, data);
-  if (s == Status::kOk) s = computeComFrameKinematics(model, data, frames);
-  return s;
+  return detail::computeTerms(model, data, state, frames, false);
 }
 
 }  // namespace wbc

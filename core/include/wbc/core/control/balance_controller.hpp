@@ -118,9 +118,8 @@ class BalanceController {
       const auto ii = static_cast<std::size_t>(i);
       const Pose& X = data_.X_world_frame[static_cast<std::size_t>(config_.end_effectors[ii].frame)];
       ee_attached_to_com_[ii] = true;
-      ee_offset_C_[ii] = R_d.transpose() * (X.translation - data_.com_W);
       ee_orientation_C_[ii] = Quaternion(R_d.transpose() * X.rotation).normalized();
-      ee_move_[ii].hold(ee_offset_C_[ii]);
+      ee_move_[ii].hold(R_d.transpose() * (X.translation - data_.com_W));  // offset in the CoM frame
     }
     for (int k = 0; k < kNz; ++k)
       null_desired_[k] = first.joints.position_rad[config_.null_space_joints[static_cast<std::size_t>(k)]];
@@ -446,9 +445,9 @@ class BalanceController {
   }
   FrameMask taskFrames() const {
     FrameMask m = 0;
+    // Jacobians only for the end-effectors: the estimator reads the F/T frames through their
+    // own chains (relativeFrameKinematics).
     for (const EndEffectorConfig& e : config_.end_effectors) m |= FrameMask{1} << e.frame;
-    for (const EndEffectorConfig& e : config_.end_effectors)
-      if (e.force_torque_frame >= 0) m |= FrameMask{1} << e.force_torque_frame;
     return m;
   }
 
@@ -584,7 +583,6 @@ class BalanceController {
   std::array<Ramp, NE> load_{};
   std::array<bool, NE> pending_liftoff_{};
   std::array<bool, NE> ee_attached_to_com_{};
-  std::array<Vector3, NE> ee_offset_C_{};
   std::array<Quaternion, NE> ee_orientation_C_{};
   std::array<MinimumJerkMove, NE> ee_move_{};
   VectorN<kNz> null_desired_ = VectorN<kNz>::Zero();
