@@ -2,6 +2,7 @@
 // evaluates the whole dynamics update at a standing posture and prints what it finds.
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <string>
 
 #include "urdf_loader.hpp"
@@ -10,14 +11,21 @@
 
 namespace tl = wbc::toro_like;
 
+// Exit status: 0 ok; 1 the URDF cannot become a Model (the message names the file and the
+// element) or the dynamics failed; 2 bad arguments.
 int main(int argc, char** argv) {
+  if (argc > 2 || (argc == 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0))) {
+    const bool help = argc == 2;
+    std::fprintf(help ? stdout : stderr, "usage: wbc_dynamics_demo [MODEL.urdf]   (default %s)\n", WBC_DEFAULT_URDF);
+    return help ? 0 : 2;
+  }
   const std::string urdf = argc > 1 ? argv[1] : WBC_DEFAULT_URDF;
   static tl::Model model;
   static tl::Data data;
   try {
     wbc::tools::loadModel(urdf, tl::kDescription, model);
   } catch (const wbc::tools::UrdfLoadError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
+    std::fprintf(stderr, "wbc_dynamics_demo: error: %s\n", e.what());
     return 1;
   }
   std::printf("model '%s' from %s: %d torque-controlled joints, %d frames, mass %.3f kg\n",
@@ -33,7 +41,7 @@ int main(int argc, char** argv) {
 
   const wbc::Status s = wbc::computeAllTerms(model, data, state, tl::kEndEffectorFrames);
   if (s != wbc::Status::kOk) {
-    std::fprintf(stderr, "computeAllTerms: %s\n", wbc::describe(s));
+    std::fprintf(stderr, "wbc_dynamics_demo: error: computeAllTerms: %s\n", wbc::describe(s));
     return 1;
   }
   std::printf("CoM in W: (%.4f, %.4f, %.4f) m\n", data.com_W.x(), data.com_W.y(), data.com_W.z());

@@ -1,8 +1,15 @@
 #include "urdf_loader.hpp"
 
 #include <console_bridge/console.h>
+#include <tinyxml.h>
 
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <fstream>
+#include <regex>
 #include <sstream>
 #include <urdf_parser/urdf_parser.h>
 
@@ -45,6 +52,131 @@ UrdfJointType toType(int type) {
   }
 }
 
+
+// ---- our own checks after urdfdom ---------------------------------------------------------
+// urdfdom ignores parseLink's result: a link whose <inertial> does not parse (mass "nan",
+// "abc", "3,5", origin "0 0 x") keeps a default inertial of mass 0, and a bad <collision>
+// is dropped. So every number we use is re-read here from the XML, strictly.
+
+// A decimal number as the URDF spec writes them: sign, digits, fraction, exponent; nothing
+// else (no nan, inf, hex, locale commas, trailing text). tools/urdf_to_header.py uses the
+// same grammar, so both model sources reject the same files.
+bool strictNumber(const std::string& token, double& out) {
+  static const std::regex grammar(R"([+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?)");
+  if (!std::regex_match(token, grammar)) return false;
+  out = std::strtod(token.c_str(), nullptr);  // the C locale: '.' is the decimal point
+  return std::isfinite(out);                  // 1e999 overflows to inf
+}
+
+std::string quoted(const char* text) { return std::string("'") + text + "'"; }
+
+// Throws unless `text` holds exactly `count` strict finite numbers separated by whitespace.
+void checkNumbers(const std::string& source, const std::string& element, const std::string& what, const char* text,
+                  int count) {
+  if (text == nullptr) return;  // absent: urdfdom's default applies (checked by the caller where required)
+  std::istringstream in{std::string(text)};
+  std::string token;
+  int n = 0;
+  while (in >> token) {
+    double v = 0.0;
+    if (!strictNumber(token, v))
+      throw UrdfLoadError(source + ": " + element + ": " + what + " " + quoted(text) +
+                          (count == 1 ? std::string() : ": " + quoted(token.c_str())) + " is not a finite decimal number");
+    ++n;
+  }
+  if (n != count)
+    throw UrdfLoadError(source + ": " + element + ": " + what + " " + quoted(text) + ": expected " +
+                        std::to_string(count) + (count == 1 ? " number" : " numbers") + ", found " + std::to_string(n));
+}
+
+void checkOrigin(const std::string& source, const std::string& element, const std::string& parent,
+                 const TiXmlElement* owner) {
+  const TiXmlElement* o = owner->FirstChildElement("origin");
+  if (o == nullptr) return;
+  checkNumbers(source, element, "<" + parent + "origin xyz>", o->Attribute("xyz"), 3);
+  checkNumbers(source, element, "<" + parent + "origin rpy>", o->Attribute("rpy"), 3);
+}
+
+void checkRequired(const std::string& source, const std::string& element, const std::string& what,
+                   const TiXmlElement* e, const char* attribute) {
+  if (e->Attribute(attribute) == nullptr)
+    throw UrdfLoadError(source + ": " + element + ": " + what + " has no '" + attribute + "' attribute");
+  checkNumbers(source, element, what, e->Attribute(attribute), 1);
+}
+
+void checkXmlNumbers(const std::string& xml, const std::string& source) {
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  if (doc.Error()) throw UrdfLoadError(source + ": malformed XML: " + doc.ErrorDesc());
+  const TiXmlElement* robot = doc.FirstChildElement("robot");
+  if (robot == nullptr) throw UrdfLoadError(source + ": no <robot> element");
+  for (const TiXmlElement* l = robot->FirstChildElement("link"); l != nullptr; l = l->NextSiblingElement("link")) {
+    const char* name = l->Attribute("name");
+    const std::string element = "link " + quoted(name != nullptr ? name : "");
+    if (const TiXmlElement* in = l->FirstChildElement("inertial")) {
+      checkOrigin(source, element, "inertial ", in);
+      const TiXmlElement* mass = in->FirstChildElement("mass");
+      if (mass == nullptr) throw UrdfLoadError(source + ": " + element + ": <inertial> without <mass>");
+      checkRequired(source, element, "<mass value>", mass, "value");
+      const TiXmlElement* inertia = in->FirstChildElement("inertia");
+      if (inertia == nullptr) throw UrdfLoadError(source + ": " + element + ": <inertial> without <inertia>");
+      for (const char* k : {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"})
+        checkRequired(source, element, std::string("<inertia ") + k + ">", inertia, k);
+    }
+    for (const TiXmlElement* c = l->FirstChildElement("collision"); c != nullptr; c = c->NextSiblingElement("collision")) {
+      checkOrigin(source, element, "collision ", c);
+      const TiXmlElement* geometry = c->FirstChildElement("geometry");
+      const TiXmlElement* box = geometry != nullptr ? geometry->FirstChildElement("box") : nullptr;
+      if (box != nullptr) {
+        if (box->Attribute("size") == nullptr) throw UrdfLoadError(source + ": " + element + ": <box> has no 'size' attribute");
+        checkNumbers(source, element, "<collision box size>", box->Attribute("size"), 3);
+      }
+    }
+  }
+  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j != nullptr; j = j->NextSiblingElement("joint")) {
+    const char* name = j->Attribute("name");
+    const std::string element = "joint " + quoted(name != nullptr ? name : "");
+    checkOrigin(source, element, "", j);
+    if (const TiXmlElement* axis = j->FirstChildElement("axis")) checkNumbers(source, element, "<axis xyz>", axis->Attribute("xyz"), 3);
+    if (const TiXmlElement* limit = j->FirstChildElement("limit")) {
+      for (const char* k : {"lower", "upper", "effort", "velocity"})
+        checkNumbers(source, element, std::string("<limit ") + k + ">", limit->Attribute(k), 1);
+    }
+  }
+}
+
+// Physical validity of the mass properties urdfdom kept: mass positive and finite, inertia
+// finite, symmetric positive definite and satisfying the triangle inequality of its principal
+// moments; a moving link (child of a non-fixed joint) and the root must have them.
+void checkMassProperties(const urdf::ModelInterface& model, const std::string& source) {
+  for (const auto& [name, link] : model.links_) {
+    const std::string element = "link " + quoted(name.c_str());
+    const bool moving = !link->parent_joint || link->parent_joint->type != urdf::Joint::FIXED;
+    if (!link->inertial) {
+      if (moving) throw UrdfLoadError(source + ": " + element + ": missing <inertial> on a moving link");
+      continue;
+    }
+    const urdf::Inertial& in = *link->inertial;
+    char value[64];
+    std::snprintf(value, sizeof value, "%.17g", in.mass);
+    if (!std::isfinite(in.mass) || !(in.mass > 0.0))
+      throw UrdfLoadError(source + ": " + element + ": invalid mass or inertia: mass " + value + " kg (must be positive and finite)");
+    const double v[] = {in.ixx, in.ixy, in.ixz, in.iyy, in.iyz, in.izz};
+    for (double x : v)
+      if (!std::isfinite(x)) throw UrdfLoadError(source + ": " + element + ": invalid mass or inertia: non-finite inertia");
+    Eigen::Matrix3d inertia;
+    inertia << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+    const Eigen::Vector3d e = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia, Eigen::EigenvaluesOnly).eigenvalues();
+    char moments[160];
+    std::snprintf(moments, sizeof moments, "principal moments %.6g, %.6g, %.6g kg m^2", e[0], e[1], e[2]);
+    if (!(e.minCoeff() > 0.0))
+      throw UrdfLoadError(source + ": " + element + ": invalid mass or inertia: inertia not positive definite (" + moments + ")");
+    const double tol = 1e-12 * e.maxCoeff();
+    if (!(e[0] + e[1] >= e[2] - tol && e[1] + e[2] >= e[0] - tol && e[0] + e[2] >= e[1] - tol))
+      throw UrdfLoadError(source + ": " + element + ": invalid mass or inertia: inertia violates the triangle inequality (" + moments + ")");
+  }
+}
+
 }  // namespace
 
 UrdfView UrdfRecords::view() const {
@@ -66,6 +198,8 @@ UrdfRecords readUrdfString(const std::string& xml, const std::string& source) {
     throw UrdfLoadError(source + ": urdfdom rejected the URDF: " +
                         (capture.messages().empty() ? std::string("no details") : capture.messages()));
   }
+  checkXmlNumbers(xml, source);
+  checkMassProperties(*model, source);
   UrdfRecords r;
   r.model_ = model;
   r.source_ = source;

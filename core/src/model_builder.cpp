@@ -11,7 +11,7 @@ const char* describe(ModelBuildCode code) {
     case ModelBuildCode::kNameTooLong: return "name too long";
     case ModelBuildCode::kNonFiniteValue: return "non-finite number";
     case ModelBuildCode::kMissingInertia: return "missing <inertial> on a moving link";
-    case ModelBuildCode::kInvalidInertia: return "invalid mass or inertia (must be positive definite and satisfy the triangle inequality)";
+    case ModelBuildCode::kInvalidInertia: return "invalid mass or inertia (mass must be positive and finite, inertia positive definite and satisfying the triangle inequality)";
     case ModelBuildCode::kUnsupportedJointType: return "unsupported joint type (only revolute, continuous and fixed)";
     case ModelBuildCode::kUnknownLink: return "joint refers to a link that does not exist";
     case ModelBuildCode::kKinematicLoop: return "kinematic loop (a link with two parents, or a cycle)";
@@ -58,16 +58,17 @@ ModelBuildResult fail(ModelBuildCode code, const char* kind, const char* name) {
   return r;
 }
 
-// Mass must be >= 0; a positive mass needs a symmetric positive-definite inertia whose
-// principal moments satisfy the triangle inequality; zero mass needs zero inertia.
+// A link with <inertial> needs a positive mass and a symmetric positive-definite inertia whose
+// principal moments satisfy the triangle inequality. Mass 0 is rejected too: it is what an
+// unreadable <mass value> becomes in urdfdom, so it would drop a body's mass silently. A
+// massless frame link (attached by a fixed joint) simply has no <inertial>.
 bool validInertia(const UrdfLinkRecord& l) {
   const double v[] = {l.mass_kg, l.ixx, l.ixy, l.ixz, l.iyy, l.iyz, l.izz};
   for (double x : v)
     if (!std::isfinite(x)) return false;
-  if (l.mass_kg < 0.0) return false;
+  if (!(l.mass_kg > 0.0)) return false;
   Matrix3 inertia;
   inertia << l.ixx, l.ixy, l.ixz, l.ixy, l.iyy, l.iyz, l.ixz, l.iyz, l.izz;
-  if (l.mass_kg == 0.0) return inertia.isZero(0.0);
   Eigen::SelfAdjointEigenSolver<Matrix3> eig(inertia, Eigen::EigenvaluesOnly);
   const Vector3 e = eig.eigenvalues();
   if (e.minCoeff() <= 0.0) return false;

@@ -12,6 +12,14 @@ add_test(NAME test_urdf_to_header
           ${PROJECT_SOURCE_DIR}/models/toro_like.urdf)
 set_tests_properties(test_urdf_loader test_urdf_to_header PROPERTIES LABELS host)
 
+# ---- BEGIN tool error tests (owner: drivers/tools; issue 10 items 1 and 4) -------------------
+# wbc_dynamics_demo refuses unreadable or invalid masses with a message and exit 1.
+add_test(NAME test_dynamics_demo_errors
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_dynamics_demo_errors.sh $<TARGET_FILE:wbc_dynamics_demo>
+          ${PROJECT_SOURCE_DIR}/models/toro_like.urdf)
+set_tests_properties(test_dynamics_demo_errors PROPERTIES LABELS host)
+# ---- END tool error tests ---------------------------------------------------------------------
+
 # ---- BEGIN test_simbody_crosscheck (host-sim; owner: rigid-body-dynamics) ----------------
 # The core's dynamics against an independent Simbody model of the same URDF.
 if(TARGET wbc_simbody_robot)

@@ -2,8 +2,12 @@
 // errors naming the element for bad URDFs.
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "urdf_loader.hpp"
 #include "wbc/robots/toro_like.hpp"
@@ -112,4 +116,121 @@ TEST_CASE("GIVEN a URDF with another joint count THEN the count error gives both
   CHECK(msg.find("joint count") != std::string::npos);
   CHECK(msg.find("URDF has 2") != std::string::npos);
   CHECK(msg.find("expects 25") != std::string::npos);
+}
+
+// ---- issue 10 item 1: numbers urdfdom drops silently, and invalid mass properties -----------
+
+namespace {
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// The TORO URDF with the first occurrence of `from` replaced by `to`, loaded from memory.
+std::string toroVariantError(const std::string& from, const std::string& to) {
+  std::string xml = readText(WBC_TORO_URDF);
+  const std::size_t at = xml.find(from);
+  REQUIRE(at != std::string::npos);
+  xml.replace(at, from.size(), to);
+  static tl::Model model;
+  try {
+    const tools::UrdfRecords records = tools::readUrdfString(xml, "toro_variant.urdf");
+    const ModelBuildResult result = buildModel(tl::kDescription, records.view(), model);
+    if (!result.ok()) return tools::formatBuildError(records.source(), result);
+  } catch (const tools::UrdfLoadError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("GIVEN the TORO URDF with an unreadable l_shank mass or inertial origin WHEN loaded THEN the error names the link "
+          "(urdfdom alone gives a massless shank: 72.9 kg)") {
+  const std::string mass = "<mass value=\"3.5\"/>";
+  const std::string origin = "<origin xyz=\"0 0 -0.16\" rpy=\"0 0 0\"/>";
+  struct Case {
+    std::string from, to, must_contain;
+  };
+  const Case cases[] = {
+      {mass, "<mass value=\"nan\"/>", "link 'l_shank': <mass value> 'nan' is not a finite decimal number"},
+      {mass, "<mass value=\"abc\"/>", "link 'l_shank': <mass value> 'abc' is not a finite decimal number"},
+      {mass, "<mass value=\"3,5\"/>", "link 'l_shank': <mass value> '3,5' is not a finite decimal number"},
+      {mass, "<mass value=\"inf\"/>", "link 'l_shank': <mass value> 'inf'"},
+      {mass, "<mass value=\"0x10\"/>", "link 'l_shank': <mass value> '0x10'"},
+      {mass, "<mass value=\"3.5 kg\"/>", "link 'l_shank': <mass value> '3.5 kg'"},
+      {mass, "<mass value=\"0\"/>", "link 'l_shank': invalid mass or inertia: mass 0 kg"},
+      {mass, "<mass value=\"-3.5\"/>", "link 'l_shank': invalid mass or inertia: mass -3.5 kg"},
+      {origin, "<origin xyz=\"0 0 x\" rpy=\"0 0 0\"/>", "link 'l_shank': <inertial origin xyz> '0 0 x': 'x'"},
+      {origin, "<origin xyz=\"0 0\" rpy=\"0 0 0\"/>", "link 'l_shank': <inertial origin xyz> '0 0': expected 3 numbers, found 2"},
+      {origin, "<origin xyz=\"0 0 -0.16\" rpy=\"0 nan 0\"/>", "link 'l_shank': <inertial origin rpy>"},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(c.to);
+    const std::string msg = toroVariantError(c.from, c.to);
+    CAPTURE(msg);
+    CHECK(msg.find(c.must_contain) != std::string::npos);
+    CHECK(msg.find("toro_variant.urdf") != std::string::npos);
+  }
+  // The first mass/origin of the file are l_shank's (the cases above rely on it).
+  CHECK(toroVariantError(mass, mass).empty());
+}
+
+TEST_CASE("GIVEN small URDFs with unreadable or invalid numbers WHEN loaded on the host THEN each is an error naming the element") {
+  struct Case {
+    const char* file;
+    const char* must_contain;
+  };
+  const Case cases[] = {
+      {"mass_nan.urdf", "link 'a': <mass value> 'nan' is not a finite decimal number"},
+      {"mass_text.urdf", "link 'a': <mass value> 'abc'"},
+      {"mass_comma.urdf", "link 'a': <mass value> '1,5'"},
+      {"mass_inf.urdf", "link 'a': <mass value> '1e999'"},
+      {"mass_missing.urdf", "link 'a': <inertial> without <mass>"},
+      {"inertial_origin_text.urdf", "link 'a': <inertial origin xyz> '0 0 x': 'x'"},
+      {"inertia_text.urdf", "link 'a': <inertia iyy> '0.01kg'"},
+      {"box_size_text.urdf", "link 'b': <collision box size> '0.2 0.1 thin': 'thin'"},
+      {"mass_zero.urdf", "link 'a': invalid mass or inertia: mass 0 kg (must be positive and finite)"},
+      {"mass_negative.urdf", "link 'a': invalid mass or inertia: mass -1 kg"},
+      {"inertia_not_positive_definite.urdf", "link 'a': invalid mass or inertia: inertia not positive definite"},
+      {"triangle_inequality.urdf", "link 'b': invalid mass or inertia: inertia violates the triangle inequality"},
+      {"axis_text.urdf", "j2"},
+      {"axis_zero.urdf", "joint 'j2': zero joint axis"},
+      {"limit_reversed.urdf", "joint 'j2': movable joint without a valid <limit>"},
+      {"other_robot.urdf", "joint 'j1': joint of the robot description is not a movable URDF joint"},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(c.file);
+    const std::string msg = loadError(c.file);
+    CAPTURE(msg);
+    CHECK(msg.find(c.must_contain) != std::string::npos);
+    CHECK(msg.find(c.file) != std::string::npos);
+  }
+}
+
+TEST_CASE("GIVEN records with a zero or negative mass WHEN the core builds the model THEN kInvalidInertia names the link "
+          "(the board's generated-header path has no loader in front of it)") {
+  static tl::Model from_header;
+  REQUIRE(tl::buildModel(from_header).ok());
+  const tools::UrdfRecords records = tools::readUrdfFile(WBC_TORO_URDF);
+  const UrdfView view = records.view();
+  std::vector<UrdfLinkRecord> links(view.links, view.links + view.num_links);
+  UrdfView broken = view;
+  broken.links = links.data();
+  for (double mass : {0.0, -1.0, std::nan("")}) {
+    CAPTURE(mass);
+    for (auto& l : links) {
+      if (std::strcmp(l.name, "l_shank") != 0) continue;
+      l.mass_kg = mass;
+      l.ixx = l.iyy = l.izz = 0.0;  // what urdfdom leaves for an unreadable <inertial>
+    }
+    static tl::Model model;
+    const ModelBuildResult r = buildModel(tl::kDescription, broken, model);
+    CHECK(r.code == ModelBuildCode::kInvalidInertia);
+    CHECK(std::string(r.element) == "link 'l_shank'");
+    CHECK_FALSE(model.initialized);
+  }
 }

@@ -19,7 +19,7 @@ enum class ModelBuildCode : std::uint8_t {
   kNameTooLong = 101,       ///< a name longer than Name::kCapacity - 1
   kNonFiniteValue = 102,    ///< a NaN/Inf in an origin, axis, limit or inertia
   kMissingInertia = 103,    ///< a moving link (or the base) has no <inertial>
-  kInvalidInertia = 104,    ///< negative mass, or inertia not positive definite / violates the triangle inequality
+  kInvalidInertia = 104,    ///< mass not positive, or inertia not positive definite / violates the triangle inequality
   kUnsupportedJointType = 105,  ///< prismatic, floating, planar or unknown
   kUnknownLink = 106,       ///< a joint names a parent or child link that does not exist
   kKinematicLoop = 107,     ///< a link with two parent joints, or a cycle of joints
@@ -138,7 +138,8 @@ ModelBuildResult buildModel(const RobotDescription& description, const UrdfView&
     lim.torque_max_Nm = joint.effort;
   }
 
-  // Lump every link's inertia into the body it is rigidly part of. Links are visited in
+  // Lump every link's inertia into the body it is rigidly part of (resolveTree checked that
+  // every <inertial> has a positive mass). Links are visited in
   // name order, so that the floating-point sums do not depend on the order of the records
   // (urdfdom sorts by name, the generated header keeps file order).
   const char* previous = nullptr;
