@@ -8,14 +8,30 @@ exactly as it does for the records tools/urdf_loader reads with urdfdom on the h
 Numbers are written with repr() (shortest round-trip), and rpy is turned into a quaternion
 with urdfdom's formula and operation order, so both paths give bit-identical Models.
 
-A malformed or unsupported URDF stops the build with a message naming the element.
+A malformed, unsupported or physically invalid URDF stops the build with a message naming the
+element, before anything is written:
+  - every number is a finite decimal number (no nan, inf, hex, "3,5", trailing text), with the
+    same grammar as tools/urdf_loader.cpp;
+  - a link with <inertial> has a positive mass and an inertia that is positive definite and
+    satisfies the triangle inequality; moving links and the root have an <inertial>;
+  - a movable joint has a non-zero axis and a <limit> with lower <= upper, effort > 0 and
+    velocity > 0; joint types revolute, continuous or fixed; one tree, no loops;
+  - with --description HEADER (the build always passes it): the URDF is the robot that header
+    describes -- its base link is the root, its joints and locked joints are exactly the URDF's
+    movable joints, listed parents first, and its frames are URDF links.
 
-  urdf_to_header.py MODEL.urdf --output HEADER.hpp --namespace NAME
+  urdf_to_header.py MODEL.urdf --output HEADER.hpp --namespace NAME [--description ROBOT.hpp]
+
+Exit status: 0 written; 1 the URDF or the description was rejected (nothing written);
+2 bad arguments (e.g. a namespace that is not an identifier); 3 the output cannot be written.
+The output is written to a temporary file and renamed, so it is never left half-written.
 """
 import argparse
 import math
+import os
 import re
 import sys
+import tempfile
 import xml.etree.ElementTree as ET
 
 SUPPORTED = {"revolute": "kRevolute", "continuous": "kContinuous", "fixed": "kFixed"}
@@ -26,15 +42,23 @@ class UrdfError(Exception):
     pass
 
 
+# A decimal number as the URDF spec writes them; the same grammar as tools/urdf_loader.cpp.
+NUMBER = re.compile(r"[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?")
+
+
 def numbers(text, count, where):
-    try:
-        values = [float(v) for v in text.split()]
-    except (ValueError, AttributeError):
-        raise UrdfError(f"{where}: cannot read numbers from '{text}'")
+    if text is None:
+        raise UrdfError(f"{where}: missing")
+    values = []
+    for token in text.split():
+        value = float(token) if NUMBER.fullmatch(token) else math.nan
+        if not math.isfinite(value):  # also 1e999, which overflows
+            if count == 1:
+                raise UrdfError(f"{where} '{text}' is not a finite decimal number")
+            raise UrdfError(f"{where} '{text}': '{token}' is not a finite decimal number")
+        values.append(value)
     if len(values) != count:
-        raise UrdfError(f"{where}: expected {count} numbers, got '{text}'")
-    if not all(math.isfinite(v) for v in values):
-        raise UrdfError(f"{where}: non-finite number in '{text}'")
+        raise UrdfError(f"{where} '{text}': expected {count} number{'s' if count > 1 else ''}, found {len(values)}")
     return values
 
 
@@ -44,7 +68,7 @@ def attr_number(elem, name, where, default=None):
         if default is None:
             raise UrdfError(f"{where}: missing attribute '{name}'")
         return default
-    return numbers(text, 1, f"{where} attribute '{name}'")[0]
+    return numbers(text, 1, f"{where[:-1]} {name}>" if where.endswith(">") else f"{where} {name}")[0]
 
 
 def quaternion_from_rpy(roll, pitch, yaw):
@@ -60,13 +84,45 @@ def quaternion_from_rpy(roll, pitch, yaw):
     return [x / s, y / s, z / s, w / s]
 
 
-def origin(elem, where):
+def origin(elem, where, kind=""):
     o = elem.find("origin") if elem is not None else None
     if o is None:
         return [0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]
-    xyz = numbers(o.get("xyz", "0 0 0"), 3, f"{where} <origin xyz>")
-    rpy = numbers(o.get("rpy", "0 0 0"), 3, f"{where} <origin rpy>")
+    xyz = numbers(o.get("xyz", "0 0 0"), 3, f"{where}: <{kind}origin xyz>")
+    rpy = numbers(o.get("rpy", "0 0 0"), 3, f"{where}: <{kind}origin rpy>")
     return xyz, quaternion_from_rpy(*rpy)
+
+
+def symmetric_eigenvalues(m):
+    """Eigenvalues of a symmetric 3x3 matrix, ascending (closed form, no numpy)."""
+    p1 = m[0][1] ** 2 + m[0][2] ** 2 + m[1][2] ** 2
+    q = (m[0][0] + m[1][1] + m[2][2]) / 3.0
+    if p1 == 0.0:
+        return sorted([m[0][0], m[1][1], m[2][2]])
+    p2 = sum((m[i][i] - q) ** 2 for i in range(3)) + 2.0 * p1
+    p = math.sqrt(p2 / 6.0)
+    b = [[(m[i][j] - (q if i == j else 0.0)) / p for j in range(3)] for i in range(3)]
+    det_b = (b[0][0] * (b[1][1] * b[2][2] - b[1][2] * b[2][1]) - b[0][1] * (b[1][0] * b[2][2] - b[1][2] * b[2][0]) +
+             b[0][2] * (b[1][0] * b[2][1] - b[1][1] * b[2][0]))
+    r = max(-1.0, min(1.0, det_b / 2.0))
+    phi = math.acos(r) / 3.0
+    e_max = q + 2.0 * p * math.cos(phi)
+    e_min = q + 2.0 * p * math.cos(phi + 2.0 * math.pi / 3.0)
+    return sorted([e_min, 3.0 * q - e_max - e_min, e_max])
+
+
+def check_mass_properties(where, mass, inertia):
+    """Same rule as buildModel (core/src/model_builder.cpp) and tools/urdf_loader.cpp."""
+    if not mass > 0.0:
+        raise UrdfError(f"{where}: invalid mass or inertia: mass {mass!r} kg (must be positive and finite)")
+    ixx, ixy, ixz, iyy, iyz, izz = inertia
+    e = symmetric_eigenvalues([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    moments = f"principal moments {e[0]:.6g}, {e[1]:.6g}, {e[2]:.6g} kg m^2"
+    if not e[0] > 0.0:
+        raise UrdfError(f"{where}: invalid mass or inertia: inertia not positive definite ({moments})")
+    tol = 1e-12 * e[2]
+    if not (e[0] + e[1] >= e[2] - tol):
+        raise UrdfError(f"{where}: invalid mass or inertia: inertia violates the triangle inequality ({moments})")
 
 
 def parse(path):
@@ -97,15 +153,17 @@ def parse(path):
                 raise UrdfError(f"{where}: <inertial> without <mass>")
             if inertia_elem is None:
                 raise UrdfError(f"{where}: <inertial> without <inertia>")
-            mass = attr_number(mass_elem, "value", f"{where} <mass>")
-            inertia = [attr_number(inertia_elem, k, f"{where} <inertia>") for k in
+            frame = origin(inertial, where, "inertial ")
+            mass = attr_number(mass_elem, "value", f"{where}: <mass>")
+            inertia = [attr_number(inertia_elem, k, f"{where}: <inertia>") for k in
                        ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")]
-            rec["inertial"] = (origin(inertial, where), mass, inertia)
+            check_mass_properties(where, mass, inertia)
+            rec["inertial"] = (frame, mass, inertia)
         collision = l.find("collision")
         if collision is not None:
             box = collision.find("geometry/box")
             if box is not None:
-                rec["box"] = numbers(box.get("size"), 3, f"{where} <box size>")
+                rec["box"] = numbers(box.get("size"), 3, f"{where}: <collision box size>")
         links.append(rec)
 
     for j in root.findall("joint"):
@@ -124,16 +182,25 @@ def parse(path):
         if child is None or child.get("link") is None:
             raise UrdfError(f"{where}: missing <child link>")
         axis_elem = j.find("axis")
-        axis = numbers(axis_elem.get("xyz"), 3, f"{where} <axis>") if axis_elem is not None else [1.0, 0.0, 0.0]
+        axis = numbers(axis_elem.get("xyz"), 3, f"{where}: <axis xyz>") if axis_elem is not None else [1.0, 0.0, 0.0]
         limit = j.find("limit")
         lim = None
         if limit is not None:
-            lim = [attr_number(limit, "lower", f"{where} <limit>", 0.0),
-                   attr_number(limit, "upper", f"{where} <limit>", 0.0),
-                   attr_number(limit, "effort", f"{where} <limit>"),
-                   attr_number(limit, "velocity", f"{where} <limit>")]
+            lim = [attr_number(limit, "lower", f"{where}: <limit>", 0.0),
+                   attr_number(limit, "upper", f"{where}: <limit>", 0.0),
+                   attr_number(limit, "effort", f"{where}: <limit>"),
+                   attr_number(limit, "velocity", f"{where}: <limit>")]
         elif jtype == "revolute":
             raise UrdfError(f"{where}: revolute joint without <limit>")
+        if jtype != "fixed":
+            if math.sqrt(sum(a * a for a in axis)) < 1e-9:
+                raise UrdfError(f"{where}: zero joint axis '{axis_elem.get('xyz')}'")
+            if lim is None:
+                raise UrdfError(f"{where}: {jtype} joint without <limit> (effort and velocity are required)")
+            if jtype == "revolute" and lim[0] > lim[1]:
+                raise UrdfError(f"{where}: <limit> lower {lim[0]!r} > upper {lim[1]!r}")
+            if not (lim[2] > 0.0 and lim[3] > 0.0):
+                raise UrdfError(f"{where}: <limit> effort {lim[2]!r} and velocity {lim[3]!r} must be positive")
         joints.append({"name": jname, "type": jtype, "parent": parent.get("link"), "child": child.get("link"),
                        "origin": origin(j, where), "axis": axis, "limit": lim})
     check_tree(links, joints)
@@ -145,6 +212,10 @@ def check_tree(links, joints):
     for n in names:
         if names.count(n) > 1:
             raise UrdfError(f"link '{n}': defined twice")
+    joint_names = [j["name"] for j in joints]
+    for n in joint_names:
+        if joint_names.count(n) > 1:
+            raise UrdfError(f"joint '{n}': defined twice")
     parent_of = {}
     for j in joints:
         for end in ("parent", "child"):
@@ -168,6 +239,68 @@ def check_tree(links, joints):
     for l in links:
         if (l["name"] in movable or l["name"] == roots[0]) and l["inertial"] is None:
             raise UrdfError(f"link '{l['name']}': missing <inertial> on a moving link")
+
+
+def read_description(path):
+    """Base link, joint names, locked joint names and frame names of a robot-description
+    header (core/include/wbc/robots/<robot>.hpp: kJointNames, kFrameNames, kLockedJoints,
+    kDescription)."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+    except OSError as e:
+        raise UrdfError(f"robot description {path}: {e.strerror}")
+    text = re.sub(r"//[^\n]*", "", text)
+
+    def array(name):
+        m = re.search(name + r"\s*\[[^\]]*\]\s*=\s*\{(.*?)\};", text, re.S)
+        if m is None:
+            raise UrdfError(f"robot description {path}: no {name}[] array found")
+        return m.group(1)
+
+    joints = re.findall(r'"([^"]*)"', array("kJointNames"))
+    frames = re.findall(r'"([^"]*)"', array("kFrameNames"))
+    locked = re.findall(r'\{\s*"([^"]*)"\s*,', array("kLockedJoints")) if "kLockedJoints" in text else []
+    base = re.search(r'RobotDescription\s+kDescription\s*\{\s*"([^"]*)"', text)
+    if base is None or not joints or not frames:
+        raise UrdfError(f"robot description {path}: cannot read kDescription / kJointNames / kFrameNames")
+    return base.group(1), joints, locked, frames
+
+
+def check_description(robot, links, joints, description, path):
+    """The URDF must be the robot the description names (what buildModel checks at start-up,
+    checked here at build time so that a different robot stops the build)."""
+    base, names, locked, frames = description
+    where = f"robot description {os.path.basename(path)}"
+    link_names = {l["name"] for l in links}
+    by_name = {j["name"]: j for j in joints}
+    parent_of = {j["child"]: j for j in joints}
+    if base not in link_names:
+        raise UrdfError(f"{where}: base link '{base}' is not a link of robot '{robot}'")
+    if base in parent_of:
+        raise UrdfError(f"{where}: base link '{base}' is the child of joint '{parent_of[base]['name']}'")
+    for kind, group in (("joint", names), ("locked joint", locked)):
+        for n in group:
+            j = by_name.get(n)
+            if j is None or j["type"] == "fixed":
+                raise UrdfError(f"{where}: {kind} '{n}' is not a movable joint of robot '{robot}' "
+                                f"(a different robot?)")
+    movable = [j["name"] for j in joints if j["type"] != "fixed"]
+    extra = [n for n in movable if n not in names and n not in locked]
+    if extra or len(movable) != len(names) + len(locked):
+        raise UrdfError(f"{where}: robot '{robot}' has {len(movable)} movable joints, the description "
+                        f"{len(names)} + {len(locked)} locked; not in the description: {extra}")
+    for f in frames:
+        if f not in link_names:
+            raise UrdfError(f"{where}: frame '{f}' is not a link of robot '{robot}'")
+    # Parents first: the nearest description joint above each one must come earlier.
+    order = {n: i for i, n in enumerate(names)}
+    for n in names:
+        link = by_name[n]["parent"]
+        while link in parent_of and parent_of[link]["name"] not in order:
+            link = parent_of[link]["parent"]
+        if link in parent_of and order[parent_of[link]["name"]] > order[n]:
+            raise UrdfError(f"{where}: joint '{n}' is listed before its parent joint '{parent_of[link]['name']}'")
 
 
 def num(x):
@@ -221,17 +354,34 @@ def main():
     ap.add_argument("urdf")
     ap.add_argument("--output", required=True)
     ap.add_argument("--namespace", required=True, help="identifier stem, e.g. toro_like")
+    ap.add_argument("--description", help="robot-description header the URDF must match, "
+                                          "e.g. core/include/wbc/robots/toro_like.hpp")
     args = ap.parse_args()
+    if not re.fullmatch(r"[A-Za-z][A-Za-z0-9]*([_-][A-Za-z0-9]+)*", args.namespace):
+        ap.error(f"--namespace '{args.namespace}': must be an identifier stem (letters, digits, '_' or '-' "
+                 f"between them, starting with a letter), e.g. toro_like")
     try:
         robot, links, joints = parse(args.urdf)
-        text = emit(robot, links, joints, args.namespace, args.urdf.split("/")[-1])
+        if args.description:
+            check_description(robot, links, joints, read_description(args.description), args.description)
+        text = emit(robot, links, joints, args.namespace, os.path.basename(args.urdf))
     except UrdfError as e:
         print(f"urdf_to_header: error: {e}", file=sys.stderr)
         return 1
-    import os
-    os.makedirs(os.path.dirname(os.path.abspath(args.output)), exist_ok=True)
-    with open(args.output, "w") as f:
-        f.write(text)
+    out_dir = os.path.dirname(os.path.abspath(args.output))
+    tmp = None
+    try:
+        os.makedirs(out_dir, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=out_dir, prefix=".urdf_to_header.", suffix=".tmp")
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, args.output)
+    except OSError as e:
+        if tmp is not None and os.path.exists(tmp):
+            os.unlink(tmp)
+        print(f"urdf_to_header: error: cannot write {args.output}: {e.strerror or e}", file=sys.stderr)
+        return 3
     return 0
 
 

@@ -1,40 +1,155 @@
 #!/usr/bin/env python3
-"""The build-time generator rejects the same bad URDFs with a message naming the element,
-and accepts the good ones. Run by ctest: test_urdf_to_header.py GENERATOR BAD_URDF_DIR TORO_URDF"""
+"""The build-time generator rejects the same bad URDFs as the host loader, with a message naming
+the element and a non-zero exit, writes nothing then, and accepts the good ones; a URDF of another
+robot than the description, a bad namespace and an unwritable output are refused too; and a
+failing run stops a CMake build. Run by ctest:
+  test_urdf_to_header.py GENERATOR BAD_URDF_DIR TORO_URDF [TORO_DESCRIPTION CORE_CMAKELISTS]"""
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
 
-gen, bad_dir, toro = sys.argv[1:4]
+gen, bad_dir, toro = (os.path.abspath(a) for a in sys.argv[1:4])
+toro_description = os.path.abspath(sys.argv[4]) if len(sys.argv) > 4 else None
+core_cmakelists = sys.argv[5] if len(sys.argv) > 5 else None
+mini_description = os.path.join(bad_dir, "mini_description.hpp")
+
+# file -> (exit status, text the message must contain)
 CASES = {
-    "missing_inertia.urdf": "link 'b': missing <inertial>",
-    "unknown_joint_type.urdf": "joint 'j2': unknown joint type 'screw'",
-    "prismatic_joint.urdf": "joint 'j2': unsupported joint type 'prismatic'",
-    "kinematic_loop.urdf": "link 'a': kinematic loop",
-    "missing_limit.urdf": "joint 'j2': revolute joint without <limit>",
-    "unknown_link.urdf": "joint 'j2': child link 'ghost' does not exist",
-    "malformed_xml.urdf": "malformed XML",
+    "missing_inertia.urdf": (1, "link 'b': missing <inertial>"),
+    "unknown_joint_type.urdf": (1, "joint 'j2': unknown joint type 'screw'"),
+    "prismatic_joint.urdf": (1, "joint 'j2': unsupported joint type 'prismatic'"),
+    "kinematic_loop.urdf": (1, "link 'a': kinematic loop"),
+    "missing_limit.urdf": (1, "joint 'j2': revolute joint without <limit>"),
+    "unknown_link.urdf": (1, "joint 'j2': child link 'ghost' does not exist"),
+    "malformed_xml.urdf": (1, "malformed XML"),
+    # issue 10 item 9: what the docstring promised but the script let through
+    "mass_zero.urdf": (1, "link 'a': invalid mass or inertia: mass 0.0 kg (must be positive and finite)"),
+    "mass_negative.urdf": (1, "link 'a': invalid mass or inertia: mass -1.0 kg"),
+    "inertia_not_positive_definite.urdf": (1, "link 'a': invalid mass or inertia: inertia not positive definite"),
+    "triangle_inequality.urdf": (1, "link 'b': invalid mass or inertia: inertia violates the triangle inequality"),
+    "axis_zero.urdf": (1, "joint 'j2': zero joint axis '0 0 0'"),
+    "limit_reversed.urdf": (1, "joint 'j2': <limit> lower 1.0 > upper -1.0"),
+    # unreadable numbers: the same strict grammar as the host loader
+    "mass_nan.urdf": (1, "link 'a': <mass value> 'nan' is not a finite decimal number"),
+    "mass_text.urdf": (1, "link 'a': <mass value> 'abc' is not a finite decimal number"),
+    "mass_comma.urdf": (1, "link 'a': <mass value> '1,5' is not a finite decimal number"),
+    "mass_inf.urdf": (1, "link 'a': <mass value> '1e999' is not a finite decimal number"),
+    "mass_missing.urdf": (1, "link 'a': <inertial> without <mass>"),
+    "inertial_origin_text.urdf": (1, "link 'a': <inertial origin xyz> '0 0 x': 'x' is not a finite decimal number"),
+    "inertia_text.urdf": (1, "link 'a': <inertia iyy> '0.01kg' is not a finite decimal number"),
+    "axis_text.urdf": (1, "joint 'j2': <axis xyz> '0 1 zero': 'zero'"),
+    "box_size_text.urdf": (1, "link 'b': <collision box size> '0.2 0.1 thin': 'thin'"),
 }
+
 failures = 0
+passed = 0
+
+
+def report(ok, what):
+    global failures, passed
+    print(f"{'PASS' if ok else 'FAIL'} {what}")
+    failures += not ok
+    passed += bool(ok)
+
+
+def run(*args):
+    return subprocess.run([sys.executable, gen, *args], capture_output=True, text=True)
+
+
+def first_line(text):
+    return text.strip().splitlines()[-1] if text.strip() else ""
+
+
 with tempfile.TemporaryDirectory() as tmp:
     out = os.path.join(tmp, "h.hpp")
-    for name in ("valid_mini.urdf", "triangle_inequality.urdf"):  # inertia values are checked by buildModel
-        r = subprocess.run([sys.executable, gen, os.path.join(bad_dir, name), "--output", out, "--namespace", "mini"],
-                           capture_output=True, text=True)
-        ok = r.returncode == 0 and os.path.exists(out)
-        print(f"{'PASS' if ok else 'FAIL'} {name}: accepted")
-        failures += not ok
-    r = subprocess.run([sys.executable, gen, toro, "--output", out, "--namespace", "toro_like"], capture_output=True,
-                       text=True)
-    ok = r.returncode == 0 and "kToroLikeMovableJointCount = 27" in open(out).read()
-    print(f"{'PASS' if ok else 'FAIL'} toro_like.urdf: 27 movable joints")
-    failures += not ok
-    for name, expected in CASES.items():
-        r = subprocess.run([sys.executable, gen, os.path.join(bad_dir, name), "--output", out + name, "--namespace",
-                            "mini"], capture_output=True, text=True)
-        ok = r.returncode != 0 and expected in r.stderr and not os.path.exists(out + name)
-        print(f"{'PASS' if ok else 'FAIL'} {name}: {r.stderr.strip()}")
-        failures += not ok
-print(f"{len(CASES) + 3 - failures} passed, {failures} failed")
+    r = run(os.path.join(bad_dir, "valid_mini.urdf"), "--output", out, "--namespace", "mini", "--description",
+            mini_description)
+    report(r.returncode == 0 and os.path.exists(out), f"valid_mini.urdf: accepted (rc {r.returncode}) {r.stderr.strip()}")
+    r = run(toro, "--output", out, "--namespace", "toro_like", *(["--description", toro_description] if toro_description else []))
+    report(r.returncode == 0 and "kToroLikeMovableJointCount = 27" in open(out).read(),
+           f"toro_like.urdf: 27 movable joints (rc {r.returncode}) {r.stderr.strip()}")
+    for name, (status, expected) in CASES.items():
+        target = os.path.join(tmp, name + ".hpp")
+        r = run(os.path.join(bad_dir, name), "--output", target, "--namespace", "mini")
+        ok = r.returncode == status and expected in r.stderr and not os.path.exists(target) and "Traceback" not in r.stderr
+        report(ok, f"{name}: rc {r.returncode}: {first_line(r.stderr)}")
+
+    # A different robot: a mini URDF whose joint j1 is called 'hip'; and the TORO URDF with a
+    # renamed joint, a missing frame, or an extra movable joint, against the TORO description.
+    r = run(os.path.join(bad_dir, "other_robot.urdf"), "--output", out + "o", "--namespace", "mini", "--description",
+            mini_description)
+    report(r.returncode == 1 and "joint 'j1' is not a movable joint of robot 'mini'" in r.stderr and
+           not os.path.exists(out + "o"), f"other_robot.urdf against the mini description: {first_line(r.stderr)}")
+    r = run(os.path.join(bad_dir, "valid_mini.urdf"), "--output", out + "m", "--namespace", "mini", "--description",
+            toro_description or mini_description.replace("mini_", "none_"))
+    report(r.returncode == 1 and "is not" in r.stderr and not os.path.exists(out + "m"),
+           f"the mini URDF against the TORO description: {first_line(r.stderr)}")
+    if toro_description:
+        text = open(toro).read()
+        variants = {
+            "a renamed joint": (text.replace('name="l_knee"', 'name="l_knee_joint"', 1), "joint 'l_knee' is not a movable joint"),
+            "a missing frame": (text.replace('<link name="imu">', '<link name="imu_board">').replace(
+                '<child link="imu"/>', '<child link="imu_board"/>'), "frame 'imu' is not a link"),
+            "an extra movable joint": (text.replace('<joint name="l_foot_ft_joint" type="fixed">',
+                                                  '<joint name="l_foot_ft_joint" type="continuous">'
+                                                  '<limit effort="1" velocity="1"/>', 1).replace(
+                '<link name="l_foot_ft">', '<link name="l_foot_ft"><inertial><mass value="0.1"/>'
+                '<inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial>', 1),
+                                    "robot 'toro_like' has 28 movable joints, the description 25 + 2 locked; "
+                                    "not in the description: ['l_foot_ft_joint']"),
+        }
+        for what, (xml, expected) in variants.items():
+            path = os.path.join(tmp, what.replace(" ", "_") + ".urdf")
+            open(path, "w").write(xml)
+            r = run(path, "--output", out + "v", "--namespace", "toro_like", "--description", toro_description)
+            report(r.returncode == 1 and expected in r.stderr and not os.path.exists(out + "v"),
+                   f"TORO with {what}: {first_line(r.stderr)}")
+        r = run(toro, "--output", out + "d", "--namespace", "toro_like", "--description", os.path.join(tmp, "none.hpp"))
+        report(r.returncode == 1 and "robot description" in r.stderr and "No such file" in r.stderr,
+               f"a missing description header: {first_line(r.stderr)}")
+
+    # Arguments and output.
+    for ns in ("a b;c", "1abc", "a::b", "", "x\"y"):
+        r = run(os.path.join(bad_dir, "valid_mini.urdf"), "--output", out + "n", "--namespace", ns)
+        report(r.returncode == 2 and "--namespace" in r.stderr and not os.path.exists(out + "n"),
+               f"--namespace {ns!r}: rc {r.returncode}: {first_line(r.stderr)}")
+    for bad_out in ("/proc/no/such/dir/h.hpp", tmp, os.path.join(out, "below_a_file.hpp")):
+        r = run(os.path.join(bad_dir, "valid_mini.urdf"), "--output", bad_out, "--namespace", "mini")
+        report(r.returncode == 3 and "cannot write" in r.stderr and "Traceback" not in r.stderr,
+               f"--output {bad_out}: rc {r.returncode}: {first_line(r.stderr)}")
+    left = [f for f in os.listdir(tmp) if f.startswith(".urdf_to_header.")]
+    report(not left, f"no temporary file left behind {left}")
+
+    # The build stops: a CMake rule like core/CMakeLists.txt's around a bad URDF fails the build,
+    # with the generator's message, and writes no header; the real rule passes --description.
+    cmake, ninja = shutil.which("cmake"), shutil.which("ninja")
+    if cmake and ninja:
+        proj = os.path.join(tmp, "proj")
+        os.makedirs(proj)
+        with open(os.path.join(proj, "CMakeLists.txt"), "w") as f:
+            f.write(f"""cmake_minimum_required(VERSION 3.22)
+project(gen_check NONE)
+add_custom_command(OUTPUT ${{CMAKE_BINARY_DIR}}/gen.hpp
+  COMMAND "{sys.executable}" "{gen}" "{os.path.join(bad_dir, 'mass_zero.urdf')}" --output ${{CMAKE_BINARY_DIR}}/gen.hpp
+          --namespace mini --description "{mini_description}"
+  VERBATIM)
+add_custom_target(gen ALL DEPENDS ${{CMAKE_BINARY_DIR}}/gen.hpp)
+""")
+        b = os.path.join(proj, "build")
+        c = subprocess.run([cmake, "-S", proj, "-B", b, "-G", "Ninja"], capture_output=True, text=True)
+        r = subprocess.run([cmake, "--build", b], capture_output=True, text=True)
+        report(c.returncode == 0 and r.returncode != 0 and "invalid mass or inertia" in r.stdout + r.stderr and
+               not os.path.exists(os.path.join(b, "gen.hpp")),
+               f"a CMake build around a bad URDF stops (configure rc {c.returncode}, build rc {r.returncode}): "
+               f"{first_line(c.stderr + r.stdout + r.stderr)}")
+    else:
+        print("SKIP the CMake build check (no cmake/ninja on PATH)")
+    if core_cmakelists:
+        rule = open(core_cmakelists).read()
+        report("urdf_to_header.py" in rule and "--description" in rule,
+               "core/CMakeLists.txt runs the generator with --description")
+
+print(f"{passed} passed, {failures} failed")
 sys.exit(1 if failures else 0)
