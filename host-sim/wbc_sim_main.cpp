@@ -2,12 +2,16 @@
 // Simbody TORO-like robot through the HAL, scenario by scenario, with progress, a summary
 // table, CSV logs and PNG plots. No argument is required: `wbc_sim` runs every scenario with
 // the built-in robot and defaults.
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "scenario.hpp"
@@ -226,10 +230,23 @@ int main(int argc, char** argv) {
   std::printf("CSV logs in %s\n", out.string().c_str());
   if (plots) {
     // Debian's interpreter first (it has python3-matplotlib); an unrelated python3 on PATH may not.
-    const std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-    const std::string cmd = python + " '" WBC_SOURCE_DIR "/scripts/plot_scenarios.py' '" + out.string() + "'";
-    if (std::system(cmd.c_str()) != 0)
-      std::fprintf(stderr, "wbc_sim: plotting failed (needs python3-matplotlib; run scripts/install-deps.sh)\n");
+    std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+    // No shell: the folder name is one argument of the argument vector, never shell text.
+    std::string script = WBC_SOURCE_DIR "/scripts/plot_scenarios.py";
+    std::string folder = out.string();
+    char* args[] = {python.data(), script.data(), folder.data(), nullptr};
+    pid_t child = -1;
+    int status = 0;
+    const int spawn_error = posix_spawnp(&child, python.c_str(), nullptr, nullptr, args, environ);
+    if (spawn_error != 0) {
+      std::fprintf(stderr, "wbc_sim: cannot run %s: %s\n", python.c_str(), std::strerror(spawn_error));
+    } else {
+      pid_t waited = -1;
+      do waited = waitpid(child, &status, 0);
+      while (waited < 0 && errno == EINTR);
+      if (waited != child || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+        std::fprintf(stderr, "wbc_sim: plotting failed (needs python3-matplotlib; run scripts/install-deps.sh)\n");
+    }
   }
   return ok ? 0 : 3;
 }

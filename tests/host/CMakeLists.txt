@@ -9,7 +9,8 @@ add_test(NAME test_urdf_loader COMMAND test_urdf_loader)
 add_test(NAME test_urdf_to_header
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_urdf_to_header.py
           ${PROJECT_SOURCE_DIR}/tools/urdf_to_header.py ${CMAKE_CURRENT_SOURCE_DIR}/bad_urdf
-          ${PROJECT_SOURCE_DIR}/models/toro_like.urdf)
+          ${PROJECT_SOURCE_DIR}/models/toro_like.urdf ${PROJECT_SOURCE_DIR}/core/include/wbc/robots/toro_like.hpp
+          ${PROJECT_SOURCE_DIR}/core/CMakeLists.txt)
 set_tests_properties(test_urdf_loader test_urdf_to_header PROPERTIES LABELS host)
 
 # ---- BEGIN tool error tests (owner: drivers/tools; issue 10 items 1 and 4) -------------------
@@ -18,6 +19,11 @@ add_test(NAME test_dynamics_demo_errors
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_dynamics_demo_errors.sh $<TARGET_FILE:wbc_dynamics_demo>
           ${PROJECT_SOURCE_DIR}/models/toro_like.urdf)
 set_tests_properties(test_dynamics_demo_errors PROPERTIES LABELS host)
+# wbc_sim --out with shell metacharacters: the plot script runs without a shell.
+if(TARGET wbc_sim)
+  add_test(NAME test_wbc_sim_no_shell COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_wbc_sim_no_shell.sh $<TARGET_FILE:wbc_sim>)
+  set_tests_properties(test_wbc_sim_no_shell PROPERTIES LABELS host TIMEOUT 600)
+endif()
 # ---- END tool error tests ---------------------------------------------------------------------
 
 # ---- BEGIN test_simbody_crosscheck (host-sim; owner: rigid-body-dynamics) ----------------

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -70,9 +71,19 @@ std::string hex(const std::uint8_t* d, int n) {
   return s;
 }
 
+// cansend IFACE FRAME as a child process with an argument vector (no shell); its exit status,
+// or -1 when it could not run or did not exit normally.
 int cansend(const char* iface, const std::string& frame) {
-  const std::string cmd = std::string("cansend ") + iface + " " + frame;
-  return std::system(cmd.c_str());
+  const pid_t pid = fork();
+  if (pid < 0) return -1;
+  if (pid == 0) {
+    execlp("cansend", "cansend", iface, frame.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 std::vector<std::string> readLines(const std::string& path) {
