@@ -21,6 +21,15 @@ const char* describe(ConfigError error) {
     case ConfigError::kBadTiming: return "control period, ramp or move duration not positive";
     case ConfigError::kBadLimits: return "torque limit scale, torque rate limit, contact threshold or a URDF effort limit not positive";
     case ConfigError::kBadWeights: return "QP weights not positive or QP configuration invalid";
+    case ConfigError::kBadDualArmHands: return "dual_arm.right_hand/left_hand: not two distinct interaction end-effectors (or no dual-arm task configured)";
+    case ConfigError::kBadLoadShare: return "dual_arm load share gamma not in [0, 1] or not finite";
+    case ConfigError::kBadObjectGains: return "dual_arm.object or dual_arm.coupling: a stiffness or damping is negative or not finite";
+    case ConfigError::kBadObjectInertia: return "object mass, CoM or inertia not finite, negative, beyond the limits or not physical";
+    case ConfigError::kBadGraspOffset: return "grasp offset or object frame shift not a finite rigid transform within dual_arm.max_offset_m";
+    case ConfigError::kBadDualArmLimits: return "dual_arm: a ramp time, grasp band, wrench limit or offset limit not positive, or an unknown anchor";
+    case ConfigError::kDualArmPhase: return "dual-arm command not valid in the current phase (or while a ramp it depends on runs)";
+    case ConfigError::kBadObjectTarget: return "object pose or trajectory sample not finite or not a rotation";
+    case ConfigError::kBadRelativeTarget: return "relative (coupling) set-point not finite, not a rotation, or beyond dual_arm.max_offset_m";
   }
   return "unknown configuration error";
 }

@@ -24,3 +24,12 @@ wbc_add_core_test(test_wrench_distribution test_wrench_distribution.cpp)
 wbc_add_core_test(test_feedforward test_feedforward.cpp)
 wbc_add_core_test(test_balance_controller test_balance_controller.cpp alloc_counter.cpp)
 target_compile_options(test_balance_controller PRIVATE -include ${CMAKE_CURRENT_SOURCE_DIR}/eigen_assert_hook.hpp)
+
+# Dual-arm object task (issue 8): object frame and eq. (6)/(14), object model, compliances and
+# references, the dense Lambda~/mu~ feedforward check, the task inside the controller.
+wbc_add_core_test(test_object_frame test_object_frame.cpp)
+wbc_add_core_test(test_object_model test_object_model.cpp)
+wbc_add_core_test(test_dual_arm_compliance test_dual_arm_compliance.cpp)
+wbc_add_core_test(test_dual_arm_feedforward test_dual_arm_feedforward.cpp)
+wbc_add_core_test(test_dual_arm_controller test_dual_arm_controller.cpp alloc_counter.cpp)
+target_compile_options(test_dual_arm_controller PRIVATE -include ${CMAKE_CURRENT_SOURCE_DIR}/eigen_assert_hook.hpp)

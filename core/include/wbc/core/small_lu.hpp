@@ -21,6 +21,7 @@ class SmallLu {
     valid_ = std::isfinite(scale) && scale > 0.0;
     if (!valid_) return false;
     const double tol = relative_tolerance * scale;
+    min_pivot_ = scale;
     for (int k = 0; k < N; ++k) perm_[static_cast<std::size_t>(k)] = k;
     for (int k = 0; k < N; ++k) {
       int p = k;
@@ -30,6 +31,7 @@ class SmallLu {
         if (v > best) best = v, p = i;
       }
       if (!(best > tol)) return valid_ = false;
+      min_pivot_ = best < min_pivot_ ? best : min_pivot_;
       if (p != k) {
         lu_.row(k).swap(lu_.row(p));
         const int t = perm_[static_cast<std::size_t>(k)];
@@ -44,8 +46,13 @@ class SmallLu {
         for (int i = k + 1; i < N; ++i) lu_(i, j) -= lu_(i, k) * u;  // column-major: contiguous in i
       }
     }
+    min_pivot_ /= scale;
     return true;
   }
+
+  /// The smallest |pivot| of the last successful factorisation relative to the largest |a_ij|:
+  /// a cheap indicator of how close A is to singular (1 for a well-scaled identity).
+  double minPivotRatio() const { return valid_ ? min_pivot_ : 0.0; }
 
   /// x = A^-1 b (valid() must be true).
   VectorN<N> solve(const VectorN<N>& b) const {
@@ -87,6 +94,7 @@ class SmallLu {
   MatrixRC<N, N> lu_ = MatrixRC<N, N>::Zero();
   std::array<int, N> perm_{};
   bool valid_ = false;
+  double min_pivot_ = 0.0;
 };
 
 }  // namespace wbc

@@ -63,6 +63,22 @@ inline BalanceGains defaultBalanceGains() {
   return g;
 }
 
+/// Object and coupling compliances of the dual-arm task (docs/dual-arm.md says why).
+inline control::DualArmConfig defaultDualArmConfig() {
+  control::DualArmConfig a;
+  a.right_hand = kEeRightHand;
+  a.left_hand = kEeLeftHand;
+  a.object.stiffness_translational_N_m = Vector3(1500.0, 1500.0, 1500.0);
+  a.object.damping_translational_Ns_m = Vector3(90.0, 90.0, 90.0);
+  a.object.stiffness_rotational_Nm_rad = Vector3(100.0, 100.0, 100.0);
+  a.object.damping_rotational_Nms_rad = Vector3(6.0, 6.0, 6.0);
+  a.coupling.stiffness_translational_N_m = Vector3(1000.0, 1000.0, 1000.0);
+  a.coupling.damping_translational_Ns_m = Vector3(40.0, 40.0, 40.0);
+  a.coupling.stiffness_rotational_Nm_rad = Vector3(60.0, 60.0, 60.0);
+  a.coupling.damping_rotational_Nms_rad = Vector3(3.0, 3.0, 3.0);
+  return a;
+}
+
 inline BalanceConfig defaultBalanceConfig() {
   BalanceConfig c;
   const auto foot = [](int frame, int ft, int ft_frame) {
@@ -87,6 +103,7 @@ inline BalanceConfig defaultBalanceConfig() {
   // start a growing roll oscillation once a push saturates the CoP; 2 elsewhere.
   c.joint_damping_Nms_rad.setConstant(2.0);
   for (int j : {4, 5, 10, 11}) c.joint_damping_Nms_rad[j] = 10.0;
+  c.dual_arm = defaultDualArmConfig();
   return c;
 }
 

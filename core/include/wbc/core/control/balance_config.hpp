@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "wbc/core/control/compliance.hpp"
+#include "wbc/core/control/dual_arm_config.hpp"
 #include "wbc/core/model.hpp"
 #include "wbc/core/qp/active_set_qp.hpp"
 
@@ -97,9 +98,16 @@ struct BalanceConfig {
   /// and pitch modes that the 1 kHz Cartesian loop cannot reach.
   VectorN<NJ> joint_damping_Nms_rad = VectorN<NJ>::Zero();
   bool feedforward_enabled = true;        ///< eqs. (12)-(13) feedforward (runtime switch too)
+  /// Near an arm singularity J_ext^-1 (feedforward) grows without bound: the feedforward
+  /// fades linearly to 0 as the smallest relative LU pivot of [J; Z] falls from
+  /// feedforward_fade_pivot to feedforward_off_pivot (kFlagFeedforwardFaded).
+  double feedforward_fade_pivot = 2e-2;
+  double feedforward_off_pivot = 5e-3;
+  DualArmConfig dual_arm;                 ///< the object task of Sec. IV (right_hand = -1: none)
 };
 
-/// Configuration errors. Bands: 1-19 structure, 20-39 gains, 40-59 limits and weights.
+/// Configuration errors. Bands: 1-19 structure, 20-39 gains, 40-59 limits and weights,
+/// 60-79 the dual-arm task (configuration and runtime commands).
 enum class ConfigError : std::uint8_t {
   kOk = 0,
   kBadFrameIndex = 1,            ///< an end-effector, IMU or F/T frame index outside the model
@@ -118,6 +126,15 @@ enum class ConfigError : std::uint8_t {
   kBadTiming = 42,                ///< control period, ramp or move durations <= 0 or not finite
   kBadLimits = 43,                ///< torque scale or rate limit <= 0
   kBadWeights = 44,               ///< QP weights <= 0 or the QP config invalid
+  kBadDualArmHands = 60,          ///< hand slots out of range, equal, balancing, or no dual-arm task
+  kBadLoadShare = 61,             ///< gamma not in [0, 1] or not finite
+  kBadObjectGains = 62,           ///< K_o, D_o, K_c or D_c negative or not finite
+  kBadObjectInertia = 63,         ///< object mass/CoM/inertia not finite, negative or unphysical
+  kBadGraspOffset = 64,           ///< a grasp offset not a finite rigid transform within max_offset_m
+  kBadDualArmLimits = 65,         ///< a dual-arm ramp, band or wrench limit not positive
+  kDualArmPhase = 66,             ///< the command is not valid in the current dual-arm phase
+  kBadObjectTarget = 67,          ///< an object pose/trajectory sample not finite or not a rotation
+  kBadRelativeTarget = 68,        ///< a relative (coupling) set-point not finite or too far
 };
 
 const char* describe(ConfigError error);
@@ -151,6 +168,9 @@ ConfigCheck validateGains(const BalanceGains<NJ, NE>& g) {
     return {ConfigError::kNegativeOrNonFiniteGain, -1};
   return {};
 }
+
+template <int NJ, int NE>
+ConfigCheck validateDualArm(const BalanceConfig<NJ, NE>& c);
 
 /// Checks a configuration against the model. kMaxBalancing is the QP's capacity.
 template <int NJ, int NF, int NE, int NFT, int kMaxBalancing>
@@ -210,6 +230,30 @@ ConfigCheck validateConfig(const Model<NJ, NF>& model, const BalanceConfig<NJ, N
       !positive(d.moment_regularization) || !positive(d.residual_force_tolerance_N) ||
       !positive(d.residual_moment_tolerance_Nm) || !qp::isValid(d.qp))
     return {ConfigError::kBadWeights, -1};
+  if (!positive(c.feedforward_fade_pivot) || !std::isfinite(c.feedforward_off_pivot) || c.feedforward_off_pivot < 0.0 ||
+      c.feedforward_off_pivot >= c.feedforward_fade_pivot)
+    return {ConfigError::kBadLimits, -1};
+  return validateDualArm(c);
+}
+
+/// The dual-arm part of validateConfig.
+template <int NJ, int NE>
+ConfigCheck validateDualArm(const BalanceConfig<NJ, NE>& c) {
+  using detail::positive;
+  const DualArmConfig& a = c.dual_arm;
+  if (a.right_hand == -1 && a.left_hand == -1) return {};
+  const auto interaction = [&](int ee) {
+    return ee >= 0 && ee < NE && c.end_effectors[static_cast<std::size_t>(ee)].role == EndEffectorRole::kInteraction;
+  };
+  if (!interaction(a.right_hand)) return {ConfigError::kBadDualArmHands, a.right_hand};
+  if (!interaction(a.left_hand) || a.left_hand == a.right_hand) return {ConfigError::kBadDualArmHands, a.left_hand};
+  if (!detail::validCompliance(a.object) || !detail::validCompliance(a.coupling)) return {ConfigError::kBadObjectGains, -1};
+  if (!std::isfinite(a.load_share) || a.load_share < 0.0 || a.load_share > 1.0) return {ConfigError::kBadLoadShare, -1};
+  if (a.anchor != ObjectAnchor::kCom && a.anchor != ObjectAnchor::kWorld) return {ConfigError::kBadDualArmLimits, -1};
+  if (!positive(a.blend_s) || !positive(a.grasp_loss_blend_s) || !positive(a.anchor_switch_s) || !positive(a.grasp_band_m) ||
+      !positive(a.grasp_band_rad) || !positive(a.max_hand_force_N) || !positive(a.max_hand_moment_Nm) ||
+      !positive(a.max_offset_m) || !positive(a.max_object_mass_kg))
+    return {ConfigError::kBadDualArmLimits, -1};
   return {};
 }
 

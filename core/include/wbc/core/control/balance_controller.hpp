@@ -1,13 +1,16 @@
 #pragma once
-/// The passivity-based balancing controller of the paper's Sec. III (Henze et al. [6]), one
-/// control step as data (controller-spec "One control step"):
-///   sensors -> state estimate -> dynamics (eqs. 1-2) -> compliances (eq. 8) -> feedforward
-///   (eqs. 12-13) -> wrench distribution QP (eq. 12) -> torques (eq. 13) + null space ->
-///   limits gate -> command.
+/// The passivity-based whole-body controller of the paper: balancing (Sec. III, Henze et al.
+/// [6]) with the dual-arm object task (Sec. IV), one control step as data (controller-spec
+/// "One control step"), each stage one call:
+///   1 sensors -> 2 state estimate -> 3 dynamics (eqs. 1-2) -> 4 transforms T, T~ ([J; Z] LU)
+///   -> 5 compliances (eq. 8) -> 7 object + coupling compliances and eq. (14) (dual_arm.hpp)
+///   -> 6 feedforward (eqs. 12-13) -> 8 wrench distribution QP (eq. 12) -> 9 torques (eq. 13)
+///   + null space -> 10 fall detector and limits gate -> 11 command.
 /// Sign convention: every end-effector wrench F is the wrench the environment applies to the
-/// robot (feet: the ground reaction, f_z > 0 up), and tau = tau_ff - J^T F (eq. 13) with J
-/// the CoM-coordinate joint Jacobians of eq. (2). The balancing wrenches satisfy eq. (12):
-///   sum_bal Ad_b^T F_b = F_ff - m g0 - F_c^cpl - sum_int Ad_i^T F_i^cpl.
+/// robot (feet: the ground reaction, f_z > 0 up; hands: what the object applies), and
+/// tau = tau_ff - J^T F (eq. 13) with J the CoM-coordinate joint Jacobians of eq. (2). The
+/// balancing wrenches satisfy eq. (12):
+///   sum_bal Ad_b^T F_b = F_ff - m g0 - F_c^cpl - sum_int Ad_i^T F_i.
 /// Null space: Z selects the null-space joints (torso yaw), completing J to a square [J; Z];
 /// the torque -Z^T f_n, f_n = K_n (q_n - q_n^d) + D_n qdot_n, lies in the coordinate v_n = Z
 /// qdot of [J; Z]^-T, so it changes none of the task wrenches (statically consistent; see
@@ -20,7 +23,9 @@
 #include <cmath>
 
 #include "wbc/core/control/balance_config.hpp"
+#include "wbc/core/control/balance_telemetry.hpp"
 #include "wbc/core/control/compliance.hpp"
+#include "wbc/core/control/dual_arm.hpp"
 #include "wbc/core/control/feedforward.hpp"
 #include "wbc/core/control/reference.hpp"
 #include "wbc/core/control/safety.hpp"
@@ -30,31 +35,6 @@
 #include "wbc/core/io_types.hpp"
 
 namespace wbc::control {
-
-/// What one step computed, for logs and plots (all estimated, never ground truth).
-template <int NJ, int NE>
-struct BalanceTelemetry {
-  double time_s = 0.0;
-  Vector3 com_W = Vector3::Zero(), com_velocity_W = Vector3::Zero();
-  Vector3 com_desired_W = Vector3::Zero(), com_desired_velocity_W = Vector3::Zero();
-  Quaternion hip_orientation_W = Quaternion::Identity();
-  double tilt_rad = 0.0;
-  Vector6 com_compliance_wrench = Vector6::Zero();  ///< F_c^cpl
-  Vector6 feedforward_wrench = Vector6::Zero();     ///< F_ff (scaled by the ramp)
-  Vector6 desired_com_wrench = Vector6::Zero();     ///< W given to the QP
-  Vector6 achieved_com_wrench = Vector6::Zero();    ///< sum_bal Ad^T F_bal
-  std::array<Vector6, NE> wrench_W{};               ///< F_i (balancing: QP; interaction: compliance)
-  std::array<Vector3, NE> cop_sole{};               ///< CoP of balancing wrenches, sole frame
-  std::array<EndEffectorRole, NE> role{};
-  std::array<double, NE> load{};
-  std::array<bool, NE> in_stance{};
-  qp::QpStatus qp_status = qp::QpStatus::kOptimal;
-  int qp_iterations = 0;
-  double qp_max_violation = 0.0;
-  double support_distance_m = 0.0;  ///< CoM projection outside (>0) / inside (<0) the support
-  VectorN<NJ> torque_Nm = VectorN<NJ>::Zero();  ///< commanded (after the gate)
-  std::uint32_t flags = 0;
-};
 
 template <int NJ, int NF, int NE, int NFT, int NB>
 class BalanceController {
@@ -66,6 +46,7 @@ class BalanceController {
   using Snapshot = SensorSnapshot<NJ, NFT>;
   using Command = JointCommand<NJ>;
   using Telemetry = BalanceTelemetry<NJ, NE>;
+  using DualArmT = DualArm<NJ, NF>;
   static constexpr int kNz = NJ - 6 * NE;
 
   /// Validates and stores the configuration (the model must outlive the controller). Refused
@@ -82,13 +63,17 @@ class BalanceController {
     ft_used_.fill(false);
     for (const EndEffectorConfig& e : config.end_effectors)
       if (e.force_torque_sensor >= 0) ft_used_[static_cast<std::size_t>(e.force_torque_sensor)] = true;
+    const DualArmConfig& a = config.dual_arm;
+    dual_arm_.configure(a, a.right_hand >= 0 ? config.end_effectors[static_cast<std::size_t>(a.right_hand)].frame : -1,
+                        a.left_hand >= 0 ? config.end_effectors[static_cast<std::size_t>(a.left_hand)].frame : -1);
     configured_ = true;
     return check;
   }
 
   /// Starts control from the first snapshot: the estimator defines its frame, and every
   /// reference starts where the robot is (CoM, hands, null-space joints; hip upright with the
-  /// measured yaw), so the first command carries no set-point jump.
+  /// measured yaw), so the first command carries no set-point jump. The dual-arm task starts
+  /// in kFree (individual hand compliances).
   Status activate(const Snapshot& first) {
     if (!configured_) return Status::kNotConfigured;
     if (checkSnapshot<NJ, NF, NFT>(*model_, config_.safety, first, ft_used_) != 0u) return Status::kNonFiniteInput;
@@ -100,34 +85,26 @@ class BalanceController {
       load_[ii].value = load_[ii].target = (role_[ii] == EndEffectorRole::kBalancing) ? 1.0 : 0.0;
       pending_liftoff_[ii] = false;
     }
-    RobotState<NJ> state;
-    EstimatorInfo<NE> info;
-    Status s = estimator_.update(*model_, config_, balancingMask(), first, config_.control_period_s, state, info);
+    Cycle& c = cyc_;
+    Status s = estimator_.update(*model_, config_, balancingMask(), first, config_.control_period_s, c.state, c.info);
     if (s != Status::kOk) return s;
-    s = computeControlTerms(*model_, data_, state, taskFrames());
+    s = computeControlTerms(*model_, data_, c.state, taskFrames());
     if (s != Status::kOk) return s;
-    const Matrix3 R = state.base_orientation_W.toRotationMatrix();
-    const double yaw = std::atan2(R(1, 0), R(0, 0));
-    hip_desired_ = Quaternion(Eigen::AngleAxisd(yaw, Vector3::UnitZ()));
+    const Matrix3 R = c.state.base_orientation_W.toRotationMatrix();
+    hip_desired_ = Quaternion(Eigen::AngleAxisd(std::atan2(R(1, 0), R(0, 0)), Vector3::UnitZ()));
     hip_w_d_.setZero();
     hip_wdot_d_.setZero();
     com_move_.hold(data_.com_W);
     com_stream_active_ = false;
-    const Matrix3 R_d = hip_desired_.toRotationMatrix();
-    for (int i = 0; i < NE; ++i) {
-      const auto ii = static_cast<std::size_t>(i);
-      const Pose& X = data_.X_world_frame[static_cast<std::size_t>(config_.end_effectors[ii].frame)];
-      ee_attached_to_com_[ii] = true;
-      ee_orientation_C_[ii] = Quaternion(R_d.transpose() * X.rotation).normalized();
-      ee_move_[ii].hold(R_d.transpose() * (X.translation - data_.com_W));  // offset in the CoM frame
-    }
+    desiredComFrame();
+    for (int i = 0; i < NE; ++i) holdEndEffectorHere(i, true);
     for (int k = 0; k < kNz; ++k)
       null_desired_[k] = first.joints.position_rad[config_.null_space_joints[static_cast<std::size_t>(k)]];
     gains_now_ = gains_target_ = gains_from_ = config_.gains;
-    gain_blend_.value = gain_blend_.target = 1.0;
-    gain_blend_.rate_per_s = 1.0 / config_.gain_ramp_s;
-    ff_scale_.value = ff_scale_.target = config_.feedforward_enabled ? 1.0 : 0.0;
-    ff_scale_.rate_per_s = 1.0 / config_.gain_ramp_s;
+    gain_blend_ = Ramp{1.0, 1.0, 1.0 / config_.gain_ramp_s};
+    const double ff = config_.feedforward_enabled ? 1.0 : 0.0;
+    ff_scale_ = Ramp{ff, ff, 1.0 / config_.gain_ramp_s};
+    dual_arm_.reset();
     tau_last_ = first.joints.torque_Nm;
     last_good_ = first;
     held_cycles_ = 0;
@@ -137,7 +114,7 @@ class BalanceController {
     cycle_ = 0;
     telemetry_ = Telemetry{};
     telemetry_.com_W = telemetry_.com_desired_W = data_.com_W;  // the references start here
-    telemetry_.hip_orientation_W = state.base_orientation_W;
+    telemetry_.hip_orientation_W = c.state.base_orientation_W;
     active_ = true;
     return Status::kOk;
   }
@@ -148,198 +125,23 @@ class BalanceController {
 
   /// One control step. Always writes a complete command (torque, or damping in safe mode).
   Status step(const Snapshot& sensors, Command& out, ControllerStatus& status) {
-    status.cycle = cycle_;
-    if (!active_) {
-      writeSafe(out);
-      status.status = Status::kNotActive;
-      status.fault_flags = kFlagSafeMode;
-      return status.status;
-    }
+    if (!active_) return stepInactive(out, status);
     ++cycle_;
     time_s_ += config_.control_period_s;
-    std::uint32_t flags = 0;
-
-    // 1. Sensor plausibility: hold the last good snapshot for a bounded number of cycles.
-    const std::uint32_t sensor_flags = checkSnapshot<NJ, NF, NFT>(*model_, config_.safety, sensors, ft_used_);
-    flags |= sensor_flags;
-    if (sensor_flags == 0u) {
-      last_good_ = sensors;
-      held_cycles_ = 0;
-    } else {
-      ++held_cycles_;
-      flags |= kFlagSensorHeld;
-      if (held_cycles_ > config_.safety.sensor_hold_cycles) safe_mode_ = true;
-    }
-    if (safe_mode_) return finishSafe(out, status, flags);
-    const Snapshot& x = last_good_;
-
-    // 2. State estimate (IMU + leg odometry) and 3. the dynamics of eqs. (1)-(2).
-    RobotState<NJ> state;
-    EstimatorInfo<NE> info;
-    Status s = estimator_.update(*model_, config_, balancingMask(), x, config_.control_period_s, state, info);
-    if (s == Status::kOk) s = computeControlTerms(*model_, data_, state, taskFrames());
-    if (s != Status::kOk) {
-      safe_mode_ = true;
-      return finishSafe(out, status, flags);
-    }
-    if (info.dead_reckoning) flags |= kFlagNoStance;
-
-    // Ramps and references.
-    advanceRamps(flags);
-    Vector3 xc_d, vc_d, ac_d;
-    if (com_stream_active_) {
-      xc_d = com_stream_x_;
-      vc_d = com_stream_v_;
-      ac_d = com_stream_a_;
-    } else {
-      com_move_.advance(config_.control_period_s);
-      com_move_.sample(xc_d, vc_d, ac_d);
-    }
-    const Matrix3 R_d = hip_desired_.toRotationMatrix();
-
-    // 5. Compliance wrenches (eq. 8): CoM translation + hip orientation, and interaction EEs.
-    FrameReference com_ref;
-    com_ref.position_W = xc_d;
-    com_ref.orientation_W = hip_desired_;
-    com_ref.twist_W << vc_d, hip_w_d_;
-    com_ref.acceleration_W << ac_d, hip_wdot_d_;
-    const Vector6 F_c = complianceWrench(data_.com_W, state.base_orientation_W, data_.com_twist_W, com_ref, gains_now_.com_hip);
-
-    FeedforwardInput<NJ, NE> ff_in;
-    ff_in.com_twist_W = com_ref.twist_W;
-    ff_in.com_acceleration_W = com_ref.acceleration_W;
-    for (int k = 0; k < kNz; ++k) ff_in.null_joints[static_cast<std::size_t>(k)] = config_.null_space_joints[static_cast<std::size_t>(k)];
-    std::array<Vector6, NE> F{};
-    Vector6 W_int = Vector6::Zero();
-    for (int i = 0; i < NE; ++i) {
-      const auto ii = static_cast<std::size_t>(i);
-      const auto fi = static_cast<std::size_t>(config_.end_effectors[ii].frame);
-      ff_in.frames[ii] = config_.end_effectors[ii].frame;
-      FrameReference ref = endEffectorReference(i, xc_d, vc_d, ac_d, R_d);
-      ff_in.twist_W[ii] = ref.twist_W;
-      ff_in.acceleration_W[ii] = ref.acceleration_W;
-      if (role_[ii] == EndEffectorRole::kInteraction) {
-        const Pose& X = data_.X_world_frame[fi];
-        F[ii] = complianceWrench(X.translation, Quaternion(X.rotation), data_.frame_twist_W[fi], ref, gains_now_.end_effector[ii]);
-        W_int.noalias() += data_.frame_adjoint_com[fi].transpose() * F[ii];
-      }
-    }
-
-    // 6. Feedforward (eqs. 12-13), ramped by the runtime switch.
-    Vector6 F_ff = Vector6::Zero();
-    VectorN<NJ> tau_ff = VectorN<NJ>::Zero();
-    if (ff_scale_.value > 0.0) {
-      if (feedforward_.compute(data_, ff_in, F_ff, tau_ff) != Status::kOk) flags |= kFlagFeedforwardSingular;
-      F_ff *= ff_scale_.value;
-      tau_ff *= ff_scale_.value;
-    }
-
-    // 8. Wrench distribution (eq. 12): sum_bal Ad^T F_bal = F_ff - m g0 - F_c - sum_int Ad^T F_int.
-    const Vector6 W = F_ff + data_.gravity_com.template head<6>() - F_c - W_int;
-    std::array<ContactSlot, NB> slots{};
-    std::array<int, NB> slot_ee{};
-    slot_ee.fill(-1);
-    int nb = 0;
-    for (int i = 0; i < NE && nb < NB; ++i) {
-      const auto ii = static_cast<std::size_t>(i);
-      if (role_[ii] != EndEffectorRole::kBalancing) continue;
-      const auto fi = static_cast<std::size_t>(config_.end_effectors[ii].frame);
-      ContactSlot& sl = slots[static_cast<std::size_t>(nb)];
-      sl.active = true;
-      sl.load = load_[ii].value;
-      sl.R_W_sole = data_.X_world_frame[fi].rotation;
-      sl.adjoint = data_.frame_adjoint_com[fi];
-      sl.length_m = model_->frames[fi].rectangle_length_m;
-      sl.width_m = model_->frames[fi].rectangle_width_m;
-      sl.contact = config_.end_effectors[ii].contact;
-      slot_ee[static_cast<std::size_t>(nb)] = i;
-      ++nb;
-    }
-    const qp::QpStatus qs = distribution_.solve(slots, W);
-    if (qs == qp::QpStatus::kInfeasibleRelaxed) flags |= kFlagQpRelaxed;
-    else if (qs != qp::QpStatus::kOptimal) flags |= kFlagQpDegraded;
-    const Vector6 residual = distribution_.achievedWrench() - W;
-    if (residual.head<3>().norm() > config_.distribution.residual_force_tolerance_N ||
-        residual.tail<3>().norm() > config_.distribution.residual_moment_tolerance_Nm)
-      flags |= kFlagWrenchResidual;
-    for (int b = 0; b < NB; ++b) {
-      const int i = slot_ee[static_cast<std::size_t>(b)];
-      if (i >= 0) F[static_cast<std::size_t>(i)] = distribution_.wrench(b);
-    }
-
-    // 9. Torques (eq. 13) plus the null-space compliance.
-    VectorN<NJ> tau = tau_ff;
-    for (int i = 0; i < NE; ++i) {
-      const auto ii = static_cast<std::size_t>(i);
-      const auto fi = static_cast<std::size_t>(config_.end_effectors[ii].frame);
-      tau.noalias() -= data_.frame_joint_jacobian_com[fi].transpose() * F[ii];
-    }
-    for (int k = 0; k < kNz; ++k) {
-      const int j = config_.null_space_joints[static_cast<std::size_t>(k)];
-      tau[j] -= gains_now_.null_space_stiffness_Nm_rad * (state.joint_position_rad[j] - null_desired_[k]) +
-                gains_now_.null_space_damping_Nms_rad * state.joint_velocity_rad_s[j];
-    }
-
-    // Fall detector: tilt, or the CoM projection outside the support of the stance feet.
-    const Matrix3 R_b = state.base_orientation_W.toRotationMatrix();
-    const double c = R_b(2, 2) > 1.0 ? 1.0 : (R_b(2, 2) < -1.0 ? -1.0 : R_b(2, 2));
-    const double tilt = std::acos(c);
-    if (tilt > config_.safety.max_tilt_rad) flags |= kFlagTilt;
-    const double outside = supportDistance(info);
-    if (outside > config_.safety.support_margin_m) flags |= kFlagComOutsideSupport;
-    fall_cycles_ = (flags & (kFlagTilt | kFlagComOutsideSupport)) ? fall_cycles_ + 1 : 0;
-    if (fall_cycles_ >= config_.safety.fall_confirm_cycles) {
-      safe_mode_ = true;
-      flags |= kFlagFallDetected;
-    }
-
-    // 10. Limits gate.
-    if (!tau.allFinite()) {
-      safe_mode_ = true;
-      flags |= kFlagSensorNonFinite;
-    }
-    if (safe_mode_) return finishSafe(out, status, flags);
-    flags |= applyTorqueLimits<NJ>(tau, tau_last_, torque_limit_, config_.torque_rate_limit_Nm_s * config_.control_period_s);
-    tau_last_ = tau;
-
-    // 11. Command.
-    out.sequence = cycle_;
-    out.mode.fill(JointMode::kTorque);
-    out.torque_Nm = tau;
-    out.damping_Nm_s_per_rad = config_.joint_damping_Nms_rad;
-
-    Telemetry& t = telemetry_;
-    t.time_s = time_s_;
-    t.com_W = data_.com_W;
-    t.com_velocity_W = data_.com_velocity_W;
-    t.com_desired_W = xc_d;
-    t.com_desired_velocity_W = vc_d;
-    t.hip_orientation_W = state.base_orientation_W;
-    t.tilt_rad = tilt;
-    t.com_compliance_wrench = F_c;
-    t.feedforward_wrench = F_ff;
-    t.desired_com_wrench = W;
-    t.achieved_com_wrench = distribution_.achievedWrench() + W_int;
-    for (int i = 0; i < NE; ++i) {
-      const auto ii = static_cast<std::size_t>(i);
-      t.wrench_W[ii] = F[ii];
-      t.role[ii] = role_[ii];
-      t.load[ii] = load_[ii].value;
-      t.in_stance[ii] = info.in_stance[ii];
-      t.cop_sole[ii] = role_[ii] == EndEffectorRole::kBalancing
-                           ? centerOfPressureSole(F[ii], data_.X_world_frame[static_cast<std::size_t>(config_.end_effectors[ii].frame)].rotation)
-                           : Vector3::Zero();
-    }
-    t.qp_status = qs;
-    t.qp_iterations = distribution_.result().iterations;
-    t.qp_max_violation = distribution_.result().max_violation;
-    t.support_distance_m = outside;
-    t.torque_Nm = tau;
-    t.flags = flags;
-    status.status = Status::kOk;
-    status.cycle = cycle_;
-    status.fault_flags = flags;
-    return Status::kOk;
+    cyc_.flags = 0;
+    const Snapshot* x = acceptSnapshot(sensors);                         // 1. sensors
+    if (x == nullptr || !estimate(*x)) return finishSafe(out, status);  // 2-3. estimate, dynamics
+    advanceRamps();
+    factorTransforms();                                                  // 4. T ([J; Z]), fades
+    desiredComFrame();                                                   //    references
+    complianceWrenches();                                                // 5. eq. (8)
+    dualArmWrenches();                                                   // 7. eq. (14), object
+    feedforwardTerms();                                                  // 6. eqs. (12)-(13)
+    distributeWrenches();                                                // 8. QP, eq. (12)
+    VectorN<NJ> tau = mapTorques();                                      // 9. eq. (13), null space
+    if (!gate(tau)) return finishSafe(out, status);                      // 10. fall, limits
+    writeCommand(tau, out);                                              // 11. command
+    return report(tau, status);
   }
 
   // ---- runtime parameters (take effect without a torque jump) ------------------------------
@@ -411,11 +213,12 @@ class BalanceController {
     pending_liftoff_[ii] = true;
     return true;
   }
-  /// Makes an interaction end-effector balance again; its load ramps in over duration_s.
+  /// Makes an interaction end-effector balance again; its load ramps in over duration_s. false
+  /// for a hand of the dual-arm task while that task is active.
   bool requestTouchDown(int ee, double duration_s) {
     if (ee < 0 || ee >= NE || !(duration_s > 0.0)) return false;
     const auto ii = static_cast<std::size_t>(ee);
-    if (role_[ii] != EndEffectorRole::kInteraction || numBalancing() >= NB) return false;
+    if (role_[ii] != EndEffectorRole::kInteraction || numBalancing() >= NB || dualArmHand(ee)) return false;
     const Frame& f = model_->frames[static_cast<std::size_t>(config_.end_effectors[ii].frame)];
     if (!f.has_rectangle) return false;
     role_[ii] = EndEffectorRole::kBalancing;
@@ -425,6 +228,43 @@ class BalanceController {
     return true;
   }
 
+  // ---- the dual-arm object task (dual_arm.hpp; ConfigCheck names a bad field) -------------
+  /// kFree -> kApproach: the object compliance (H_O to H_D = H_O now) and the coupling
+  /// compliance (H_RM to H_RM now) take over the hands, blended over dual_arm.blend_s.
+  ConfigCheck beginApproach(const GraspSpec& spec) {
+    if (!active_) return {ConfigError::kDualArmPhase, -1};
+    return dual_arm_.beginApproach(spec, data_, cyc_.com_estimated);
+  }
+  /// kApproach -> kHold: the object's mass properties (in H_O) ramp in over duration_s.
+  ConfigCheck closeGrasp(const ObjectInertia& object, double duration_s) { return dual_arm_.closeGrasp(object, duration_s); }
+  /// kHold -> kRelease -> kFree: the model ramps out, x_RM^d opens to `opening`, then the
+  /// individual compliances blend back in, holding the hands where they are.
+  ConfigCheck releaseGrasp(const Vector3& opening, double duration_s) { return dual_arm_.releaseGrasp(opening, duration_s); }
+  /// gamma over duration_s (<= 0: a step).
+  ConfigCheck setLoadShare(double gamma, double duration_s) { return dual_arm_.setLoadShare(gamma, duration_s); }
+  /// Minimum-jerk move of H_D to a pose in W.
+  ConfigCheck setObjectSetpoint(const Pose& X_W_target, double duration_s) {
+    return dual_arm_.setObjectSetpoint(X_W_target, cyc_.com_estimated, duration_s);
+  }
+  /// A planner's H_D sample relative to its anchor (W, or the CoM frame).
+  ConfigCheck setObjectTrajectory(const FrameReference& sample_anchor) { return dual_arm_.setObjectTrajectory(sample_anchor); }
+  /// Minimum-jerk move of (x_RM^d in the planned object frame, R_RM^d).
+  ConfigCheck setRelativeSetpoint(const Vector3& x, const Quaternion& q, double duration_s) {
+    return dual_arm_.setRelativeSetpoint(x, q, duration_s);
+  }
+  ConfigCheck setRelativeTrajectory(const FrameReference& sample) { return dual_arm_.setRelativeTrajectory(sample); }
+  /// H_D on the CoM frame or the world, rebased (no jump) and blended.
+  ConfigCheck setObjectAnchor(ObjectAnchor anchor) { return dual_arm_.setObjectAnchor(anchor, cyc_.com_estimated); }
+  /// The object model while holding, ramped over duration_s (<= 0: a step).
+  ConfigCheck setObjectInertia(const ObjectInertia& object, double duration_s) {
+    return dual_arm_.setObjectInertia(object, duration_s);
+  }
+  /// Moves H_O on the object by X_O_new (transport <-> sweeping), H_D and the model with it.
+  ConfigCheck readjustObjectFrame(const Pose& X_O_new, double duration_s) {
+    return dual_arm_.readjustObjectFrame(X_O_new, duration_s);
+  }
+  const DualArmT& dualArm() const { return dual_arm_; }
+
   const Telemetry& telemetry() const { return telemetry_; }
   const DataT& data() const { return data_; }
   const Config& config() const { return config_; }
@@ -433,6 +273,294 @@ class BalanceController {
   const Feedforward<NJ, NE>& feedforward() const { return feedforward_; }
 
  private:
+  /// The per-step working set of the pipeline (one instance, reused: no stack growth).
+  struct Cycle {
+    std::uint32_t flags = 0;
+    RobotState<NJ> state;
+    EstimatorInfo<NE> info;
+    FrameReference com_desired;    ///< x_c^d, R_d with their rates
+    FrameReference com_estimated;  ///< x_c, R_hip with (xdot_c, w_b)
+    Vector6 F_c = Vector6::Zero();  ///< F_c^cpl (+ the object's reaction)
+    std::array<Vector6, NE> F{};
+    FeedforwardInput<NJ, NE> ff_in;
+    double ff_scale = 0.0, pivot_ratio = 0.0;
+    Vector6 F_ff = Vector6::Zero();
+    VectorN<NJ> tau_ff = VectorN<NJ>::Zero();
+    Vector6 W = Vector6::Zero(), W_int = Vector6::Zero();
+    qp::QpStatus qp_status = qp::QpStatus::kOptimal;
+    double tilt = 0.0, outside = 0.0;
+  };
+
+  // ---- the pipeline's stages -------------------------------------------------------------
+  Status stepInactive(Command& out, ControllerStatus& status) const {
+    writeSafe(out);
+    status.status = Status::kNotActive;
+    status.cycle = cycle_;
+    status.fault_flags = kFlagSafeMode;
+    return status.status;
+  }
+
+  /// 1. Plausibility: the snapshot, or the last good one for sensor_hold_cycles; nullptr once
+  /// the latched safe mode has taken over.
+  const Snapshot* acceptSnapshot(const Snapshot& sensors) {
+    const std::uint32_t sensor_flags = checkSnapshot<NJ, NF, NFT>(*model_, config_.safety, sensors, ft_used_);
+    cyc_.flags |= sensor_flags;
+    if (sensor_flags == 0u) {
+      last_good_ = sensors;
+      held_cycles_ = 0;
+    } else {
+      ++held_cycles_;
+      cyc_.flags |= kFlagSensorHeld;
+      if (held_cycles_ > config_.safety.sensor_hold_cycles) safe_mode_ = true;
+    }
+    return safe_mode_ ? nullptr : &last_good_;
+  }
+
+  /// 2-3. IMU + leg odometry, then the dynamics of eqs. (1)-(2). false: safe mode.
+  bool estimate(const Snapshot& x) {
+    Cycle& c = cyc_;
+    Status s = estimator_.update(*model_, config_, balancingMask(), x, config_.control_period_s, c.state, c.info);
+    if (s == Status::kOk) s = computeControlTerms(*model_, data_, c.state, taskFrames());
+    if (s != Status::kOk) {
+      safe_mode_ = true;
+      return false;
+    }
+    if (c.info.dead_reckoning) c.flags |= kFlagNoStance;
+    c.com_estimated.position_W = data_.com_W;
+    c.com_estimated.orientation_W = c.state.base_orientation_W;
+    c.com_estimated.twist_W = data_.com_twist_W;
+    return true;
+  }
+
+  /// 4. T of eq. (3): [J; Z] of the end-effector frames and its LU, shared by both feedforward
+  /// solves; near a singularity the feedforward fades (tau_ff ~ J^-1 would grow unbounded).
+  void factorTransforms() {
+    Cycle& c = cyc_;
+    for (int i = 0; i < NE; ++i) c.ff_in.frames[static_cast<std::size_t>(i)] = config_.end_effectors[static_cast<std::size_t>(i)].frame;
+    for (int k = 0; k < kNz; ++k) c.ff_in.null_joints[static_cast<std::size_t>(k)] = config_.null_space_joints[static_cast<std::size_t>(k)];
+    const bool ok = feedforward_.factor(data_, c.ff_in) == Status::kOk;
+    c.pivot_ratio = feedforward_.pivotRatio();
+    const double on = config_.feedforward_fade_pivot, off = config_.feedforward_off_pivot;
+    const double fade = !ok ? 0.0 : (c.pivot_ratio >= on ? 1.0 : (c.pivot_ratio <= off ? 0.0 : (c.pivot_ratio - off) / (on - off)));
+    if (!ok) c.flags |= kFlagFeedforwardSingular;
+    else if (fade < 1.0) c.flags |= kFlagFeedforwardFaded;
+    c.ff_scale = ff_scale_.value * fade;
+  }
+
+  /// The desired CoM frame: a minimum-jerk move or a planner's sample, with the hip reference.
+  void desiredComFrame() {
+    FrameReference& r = cyc_.com_desired;
+    Vector3 x, v, a;
+    if (com_stream_active_) {
+      x = com_stream_x_, v = com_stream_v_, a = com_stream_a_;
+    } else {
+      com_move_.sample(x, v, a);
+    }
+    r.position_W = x;
+    r.orientation_W = hip_desired_;
+    r.twist_W << v, hip_w_d_;
+    r.acceleration_W << a, hip_wdot_d_;
+  }
+
+  /// 5. Compliance wrenches (eq. 8): CoM translation + hip orientation, and each interaction
+  /// end-effector's own compliance; every end-effector's desired motion for the feedforward.
+  void complianceWrenches() {
+    Cycle& c = cyc_;
+    c.F_c = complianceWrench(data_.com_W, c.state.base_orientation_W, data_.com_twist_W, c.com_desired, gains_now_.com_hip);
+    c.ff_in.com_twist_W = c.com_desired.twist_W;
+    c.ff_in.com_acceleration_W = c.com_desired.acceleration_W;
+    for (int i = 0; i < NE; ++i) endEffectorWrench(i);
+  }
+  void endEffectorWrench(int i) {
+    Cycle& c = cyc_;
+    const auto ii = static_cast<std::size_t>(i);
+    const FrameReference ref = endEffectorReference(i);
+    c.ff_in.twist_W[ii] = ref.twist_W;
+    c.ff_in.acceleration_W[ii] = ref.acceleration_W;
+    c.F[ii].setZero();
+    if (role_[ii] != EndEffectorRole::kInteraction) return;
+    const auto fi = static_cast<std::size_t>(config_.end_effectors[ii].frame);
+    const Pose& X = data_.X_world_frame[fi];
+    c.F[ii] = complianceWrench(X.translation, Quaternion(X.rotation), data_.frame_twist_W[fi], ref, gains_now_.end_effector[ii]);
+  }
+
+  /// 7. The dual-arm task: the hands' wrenches of eq. (14) (object + coupling compliance and
+  /// the object model) and their desired motion through T~^-1, blended with the individual
+  /// hand compliances by the phase machine; the object spring's reaction on the CoM row.
+  void dualArmWrenches() {
+    if (!dual_arm_.enabled()) return;
+    Cycle& c = cyc_;
+    typename DualArmT::Input in;
+    in.data = &data_;
+    in.com = c.com_estimated;
+    in.com_desired = c.com_desired;
+    in.dt_s = config_.control_period_s;
+    in.feedforward_scale = c.ff_scale;
+    typename DualArmT::Output o;
+    dual_arm_.update(in, o);
+    c.flags |= o.flags;
+    const int hands[2] = {config_.dual_arm.right_hand, config_.dual_arm.left_hand};
+    if (o.release_event)
+      for (int h : hands) {  // the individual compliances take over where the hands are
+        holdEndEffectorHere(h, true);
+        endEffectorWrench(h);
+      }
+    if (o.blend <= 0.0) return;
+    const double s = o.blend;
+    const Vector6* F_dual[2] = {&o.wrench_right_W, &o.wrench_left_W};
+    const FrameReference* motion[2] = {&o.motion_right, &o.motion_left};
+    for (int k = 0; k < 2; ++k) {
+      const auto h = static_cast<std::size_t>(hands[k]);
+      c.F[h] = (1.0 - s) * c.F[h] + s * *F_dual[k];
+      c.ff_in.twist_W[h] = (1.0 - s) * c.ff_in.twist_W[h] + s * motion[k]->twist_W;
+      c.ff_in.acceleration_W[h] = (1.0 - s) * c.ff_in.acceleration_W[h] + s * motion[k]->acceleration_W;
+    }
+    c.F_c += o.com_reaction_W;
+  }
+
+  /// 6. Feedforward (eqs. 12-13) with the [J; Z] of stage 4, faded by the switch and near
+  /// singularities.
+  void feedforwardTerms() {
+    Cycle& c = cyc_;
+    c.F_ff.setZero();
+    c.tau_ff.setZero();
+    if (c.ff_scale <= 0.0) return;
+    if (feedforward_.evaluate(data_, c.ff_in, c.F_ff, c.tau_ff) != Status::kOk) return;
+    c.F_ff *= c.ff_scale;
+    c.tau_ff *= c.ff_scale;
+  }
+
+  /// 8. Wrench distribution (eq. 12): sum_bal Ad^T F_bal = F_ff - m g0 - F_c - sum_int Ad^T F_int.
+  void distributeWrenches() {
+    Cycle& c = cyc_;
+    c.W_int.setZero();
+    for (int i = 0; i < NE; ++i)
+      if (role_[static_cast<std::size_t>(i)] == EndEffectorRole::kInteraction)
+        c.W_int.noalias() += data_.frame_adjoint_com[frameOf(i)].transpose() * c.F[static_cast<std::size_t>(i)];
+    c.W = c.F_ff + data_.gravity_com.template head<6>() - c.F_c - c.W_int;
+    std::array<ContactSlot, NB> slots{};
+    std::array<int, NB> slot_ee{};
+    slot_ee.fill(-1);
+    int nb = 0;
+    for (int i = 0; i < NE && nb < NB; ++i) {
+      const auto ii = static_cast<std::size_t>(i);
+      if (role_[ii] != EndEffectorRole::kBalancing) continue;
+      const auto fi = frameOf(i);
+      ContactSlot& sl = slots[static_cast<std::size_t>(nb)];
+      sl.active = true;
+      sl.load = load_[ii].value;
+      sl.R_W_sole = data_.X_world_frame[fi].rotation;
+      sl.adjoint = data_.frame_adjoint_com[fi];
+      sl.length_m = model_->frames[fi].rectangle_length_m;
+      sl.width_m = model_->frames[fi].rectangle_width_m;
+      sl.contact = config_.end_effectors[ii].contact;
+      slot_ee[static_cast<std::size_t>(nb++)] = i;
+    }
+    c.qp_status = distribution_.solve(slots, c.W);
+    if (c.qp_status == qp::QpStatus::kInfeasibleRelaxed) c.flags |= kFlagQpRelaxed;
+    else if (c.qp_status != qp::QpStatus::kOptimal) c.flags |= kFlagQpDegraded;
+    const Vector6 residual = distribution_.achievedWrench() - c.W;
+    if (residual.template head<3>().norm() > config_.distribution.residual_force_tolerance_N ||
+        residual.template tail<3>().norm() > config_.distribution.residual_moment_tolerance_Nm)
+      c.flags |= kFlagWrenchResidual;
+    for (int b = 0; b < NB; ++b) {
+      const int i = slot_ee[static_cast<std::size_t>(b)];
+      if (i >= 0) c.F[static_cast<std::size_t>(i)] = distribution_.wrench(b);
+    }
+  }
+
+  /// 9. Torques (eq. 13) plus the null-space compliance.
+  VectorN<NJ> mapTorques() const {
+    const Cycle& c = cyc_;
+    VectorN<NJ> tau = c.tau_ff;
+    for (int i = 0; i < NE; ++i)
+      tau.noalias() -= data_.frame_joint_jacobian_com[frameOf(i)].transpose() * c.F[static_cast<std::size_t>(i)];
+    for (int k = 0; k < kNz; ++k) {
+      const int j = config_.null_space_joints[static_cast<std::size_t>(k)];
+      tau[j] -= gains_now_.null_space_stiffness_Nm_rad * (c.state.joint_position_rad[j] - null_desired_[k]) +
+                gains_now_.null_space_damping_Nms_rad * c.state.joint_velocity_rad_s[j];
+    }
+    return tau;
+  }
+
+  /// 10. Fall detector (tilt, or the CoM projection outside the stance support), then the
+  /// limits gate. false: the latched safe mode takes over.
+  bool gate(VectorN<NJ>& tau) {
+    Cycle& c = cyc_;
+    const Matrix3 R_b = c.state.base_orientation_W.toRotationMatrix();
+    const double cz = R_b(2, 2) > 1.0 ? 1.0 : (R_b(2, 2) < -1.0 ? -1.0 : R_b(2, 2));
+    c.tilt = std::acos(cz);
+    if (c.tilt > config_.safety.max_tilt_rad) c.flags |= kFlagTilt;
+    c.outside = supportDistance(c.info);
+    if (c.outside > config_.safety.support_margin_m) c.flags |= kFlagComOutsideSupport;
+    fall_cycles_ = (c.flags & (kFlagTilt | kFlagComOutsideSupport)) ? fall_cycles_ + 1 : 0;
+    if (fall_cycles_ >= config_.safety.fall_confirm_cycles) {
+      safe_mode_ = true;
+      c.flags |= kFlagFallDetected;
+    }
+    if (!tau.allFinite()) {
+      safe_mode_ = true;
+      c.flags |= kFlagSensorNonFinite;
+    }
+    if (safe_mode_) return false;
+    c.flags |= applyTorqueLimits<NJ>(tau, tau_last_, torque_limit_, config_.torque_rate_limit_Nm_s * config_.control_period_s);
+    tau_last_ = tau;
+    return true;
+  }
+
+  /// 11. The command.
+  void writeCommand(const VectorN<NJ>& tau, Command& out) const {
+    out.sequence = cycle_;
+    out.mode.fill(JointMode::kTorque);
+    out.torque_Nm = tau;
+    out.damping_Nm_s_per_rad = config_.joint_damping_Nms_rad;
+  }
+
+  Status report(const VectorN<NJ>& tau, ControllerStatus& status) {
+    const Cycle& c = cyc_;
+    Telemetry& t = telemetry_;
+    t.time_s = time_s_;
+    t.com_W = data_.com_W;
+    t.com_velocity_W = data_.com_velocity_W;
+    t.com_desired_W = c.com_desired.position_W;
+    t.com_desired_velocity_W = c.com_desired.twist_W.template head<3>();
+    t.hip_orientation_W = c.state.base_orientation_W;
+    t.tilt_rad = c.tilt;
+    t.com_compliance_wrench = c.F_c;
+    t.feedforward_wrench = c.F_ff;
+    t.desired_com_wrench = c.W;
+    t.achieved_com_wrench = distribution_.achievedWrench() + c.W_int;
+    for (int i = 0; i < NE; ++i) {
+      const auto ii = static_cast<std::size_t>(i);
+      t.wrench_W[ii] = c.F[ii];
+      t.role[ii] = role_[ii];
+      t.load[ii] = load_[ii].value;
+      t.in_stance[ii] = c.info.in_stance[ii];
+      t.cop_sole[ii] = role_[ii] == EndEffectorRole::kBalancing
+                           ? centerOfPressureSole(c.F[ii], data_.X_world_frame[frameOf(i)].rotation)
+                           : Vector3::Zero();
+    }
+    t.qp_status = c.qp_status;
+    t.qp_iterations = distribution_.result().iterations;
+    t.qp_max_violation = distribution_.result().max_violation;
+    t.support_distance_m = c.outside;
+    t.feedforward_scale = c.ff_scale;
+    t.jacobian_pivot_ratio = c.pivot_ratio;
+    t.torque_Nm = tau;
+    t.dual_arm = dual_arm_.telemetry();
+    t.flags = c.flags;
+    status.status = Status::kOk;
+    status.cycle = cycle_;
+    status.fault_flags = c.flags;
+    return Status::kOk;
+  }
+
+  // ---- helpers ------------------------------------------------------------------------------
+  std::size_t frameOf(int ee) const { return static_cast<std::size_t>(config_.end_effectors[static_cast<std::size_t>(ee)].frame); }
+  bool dualArmHand(int ee) const {
+    return dual_arm_.enabled() && (dual_arm_.phase() != DualArmPhase::kFree || dual_arm_.telemetry().blend > 0.0) &&
+           (ee == config_.dual_arm.right_hand || ee == config_.dual_arm.left_hand);
+  }
   std::array<bool, NE> balancingMask() const {
     std::array<bool, NE> m{};
     for (int i = 0; i < NE; ++i) m[static_cast<std::size_t>(i)] = role_[static_cast<std::size_t>(i)] == EndEffectorRole::kBalancing;
@@ -451,8 +579,25 @@ class BalanceController {
     return m;
   }
 
-  void advanceRamps(std::uint32_t& flags) {
+  /// The reference of end-effector i starts where it is: attached to the desired CoM frame
+  /// (offset and orientation in that frame) or fixed in W.
+  void holdEndEffectorHere(int i, bool attached_to_com) {
+    const auto ii = static_cast<std::size_t>(i);
+    const Pose& X = data_.X_world_frame[frameOf(i)];
+    ee_attached_to_com_[ii] = attached_to_com;
+    if (attached_to_com) {
+      const Matrix3 R_d = hip_desired_.toRotationMatrix();
+      ee_orientation_C_[ii] = Quaternion(R_d.transpose() * X.rotation).normalized();
+      ee_move_[ii].hold(R_d.transpose() * (X.translation - cyc_.com_desired.position_W));
+    } else {
+      ee_orientation_C_[ii] = Quaternion(X.rotation).normalized();
+      ee_move_[ii].hold(X.translation);
+    }
+  }
+
+  void advanceRamps() {
     const double dt = config_.control_period_s;
+    std::uint32_t& flags = cyc_.flags;
     if (!gain_blend_.done()) {
       gain_blend_.advance(dt);
       const double s = gain_blend_.value;
@@ -469,6 +614,7 @@ class BalanceController {
       ff_scale_.advance(dt);
       flags |= kFlagRampActive;
     }
+    if (!com_stream_active_) com_move_.advance(dt);
     for (int i = 0; i < NE; ++i) {
       const auto ii = static_cast<std::size_t>(i);
       ee_move_[ii].advance(dt);
@@ -480,38 +626,23 @@ class BalanceController {
         // Unloaded: from now on a compliance holds the end-effector where it is, in W.
         pending_liftoff_[ii] = false;
         role_[ii] = EndEffectorRole::kInteraction;
-        const Pose& X = data_.X_world_frame[static_cast<std::size_t>(config_.end_effectors[ii].frame)];
-        ee_attached_to_com_[ii] = false;
-        ee_move_[ii].hold(X.translation);
-        ee_orientation_C_[ii] = Quaternion(X.rotation).normalized();
+        holdEndEffectorHere(i, false);
       }
     }
   }
 
   /// Reference of end-effector i: attached to the desired CoM frame (hands) or fixed in W
-  /// (a lifted foot).
-  FrameReference endEffectorReference(int i, const Vector3& xc_d, const Vector3& vc_d, const Vector3& ac_d,
-                                      const Matrix3& R_d) const {
+  /// (a lifted foot); standing feet have v_bal^d = 0.
+  FrameReference endEffectorReference(int i) const {
     const auto ii = static_cast<std::size_t>(i);
-    FrameReference ref;
-    Vector3 p, v, a;
-    ee_move_[ii].sample(p, v, a);
-    if (ee_attached_to_com_[ii]) {
-      // Rigidly attached to the desired CoM frame (x_c^d, R_d) turning at w_d: r = R_d p.
-      const Vector3 r = R_d * p, rv = R_d * v;
-      const Vector3& w = hip_w_d_;
-      const Vector3& wd = hip_wdot_d_;
-      ref.position_W = xc_d + r;
-      ref.orientation_W = Quaternion(R_d) * ee_orientation_C_[ii];
-      ref.twist_W << vc_d + w.cross(r) + rv, w;
-      ref.acceleration_W << ac_d + wd.cross(r) + w.cross(w.cross(r)) + 2.0 * w.cross(rv) + R_d * a, wd;
-    } else {
-      ref.position_W = p;
-      ref.orientation_W = ee_orientation_C_[ii];
-      ref.twist_W << v, Vector3::Zero();
-      ref.acceleration_W << a, Vector3::Zero();
-    }
-    if (role_[ii] == EndEffectorRole::kBalancing) {  // v_bal^d = 0 (standing feet)
+    FrameReference rel;
+    Vector3 v, a;
+    ee_move_[ii].sample(rel.position_W, v, a);
+    rel.orientation_W = ee_orientation_C_[ii];
+    rel.twist_W << v, Vector3::Zero();
+    rel.acceleration_W << a, Vector3::Zero();
+    FrameReference ref = ee_attached_to_com_[ii] ? attachToFrame(cyc_.com_desired, rel) : rel;
+    if (role_[ii] == EndEffectorRole::kBalancing) {
       ref.twist_W.setZero();
       ref.acceleration_W.setZero();
     }
@@ -526,7 +657,7 @@ class BalanceController {
     for (int i = 0; i < NE; ++i) {
       const auto ii = static_cast<std::size_t>(i);
       if (role_[ii] != EndEffectorRole::kBalancing || !info.in_stance[ii] || n + 4 > 4 * NB) continue;
-      const auto fi = static_cast<std::size_t>(config_.end_effectors[ii].frame);
+      const auto fi = frameOf(i);
       const Pose& X = data_.X_world_frame[fi];
       const double hl = 0.5 * model_->frames[fi].rectangle_length_m, hw = 0.5 * model_->frames[fi].rectangle_width_m;
       for (int k = 0; k < 4; ++k) {
@@ -546,8 +677,8 @@ class BalanceController {
     out.torque_Nm.setZero();
     out.damping_Nm_s_per_rad.setConstant(config_.safety.safe_damping_Nms_rad);
   }
-  Status finishSafe(Command& out, ControllerStatus& status, std::uint32_t flags) {
-    flags |= kFlagSafeMode;
+  Status finishSafe(Command& out, ControllerStatus& status) {
+    const std::uint32_t flags = cyc_.flags | kFlagSafeMode;
     writeSafe(out);
     telemetry_.time_s = time_s_;
     telemetry_.flags = flags;
@@ -562,9 +693,11 @@ class BalanceController {
   Config config_{};
   bool configured_ = false, active_ = false, safe_mode_ = false;
   DataT data_{};
+  Cycle cyc_{};
   LegOdometry<NJ, NF, NE, NFT> estimator_{};
   WrenchDistribution<NB> distribution_{};
   Feedforward<NJ, NE> feedforward_{};
+  DualArmT dual_arm_{};
   SupportPolygon<4 * NB> support_{};
   std::array<bool, NFT> ft_used_{};
   VectorN<NJ> torque_limit_ = VectorN<NJ>::Zero();

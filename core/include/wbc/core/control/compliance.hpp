@@ -71,6 +71,27 @@ inline Vector6 complianceWrench(const Vector3& position_W, const Quaternion& ori
   return F;
 }
 
+/// The same compliance with the translational stiffness and both dampings diagonal in the
+/// frame R_W_K (e.g. the planned object frame) instead of W: K_W = R K R^T, D_W = R D R^T.
+/// The rotational stiffness stays in the desired frame. Potential: translationalPotential.
+inline Vector6 complianceWrenchInFrame(const Vector3& position_W, const Quaternion& orientation_W,
+                                       const Vector6& twist_W, const FrameReference& ref, const Compliance6& c,
+                                       const Matrix3& R_W_K) {
+  const auto diag = [&](const Vector3& k, const Vector3& x) { return Vector3(R_W_K * k.cwiseProduct(R_W_K.transpose() * x)); };
+  Vector6 F;
+  F.head<3>() = diag(c.stiffness_translational_N_m, position_W - ref.position_W) +
+                diag(c.damping_translational_Ns_m, twist_W.head<3>() - ref.twist_W.head<3>());
+  F.tail<3>() = rotationalSpringMoment(orientation_W, ref.orientation_W, c.stiffness_rotational_Nm_rad) +
+                diag(c.damping_rotational_Nms_rad, twist_W.tail<3>() - ref.twist_W.tail<3>());
+  return F;
+}
+
+/// V_t = 1/2 dx^T (R K R^T) dx (J), the translational potential of complianceWrenchInFrame.
+inline double translationalPotential(const Vector3& dx_W, const Vector3& k, const Matrix3& R_W_K) {
+  const Vector3 d = R_W_K.transpose() * dx_W;
+  return 0.5 * d.dot(k.cwiseProduct(d));
+}
+
 /// Linear interpolation of two compliances (runtime gain changes are ramped, never stepped).
 inline Compliance6 blend(const Compliance6& a, const Compliance6& b, double s) {
   Compliance6 r;

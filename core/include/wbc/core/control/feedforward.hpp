@@ -16,7 +16,12 @@
 ///   tau_ff = J_ext^T (Lambda_2 vdot^d + mu_2 v^d)                          = b_q   (joint rows).
 /// So Lambda and mu enter in full, but are never formed: one LU of J_ext and two solves
 /// (tests/core/test_feedforward.cpp forms them densely and checks eqs. 12-13 against this).
-/// With the dual-arm coordinates of eq. (6) the same holds with T~ T in place of T.
+/// With the dual-arm coordinates of eq. (6), Lambda~ vdot~^d + mu~ v~^d = T~^-T (Lambda vdot^d +
+/// mu v^d) for the hand motion v^d = T~^-1 v~^d, vdot^d = T~^-1 vdot~^d + d/dt(T~^-1) v~^d (eq. 7's
+/// definitions of Lambda~, mu~). T~ is the identity on the CoM and balancing rows, and eq.
+/// (12)'s Ad~^T and eq. (13)'s T~^T undo T~^-T, so F_ff and tau_ff of eqs. (12)-(13) are this
+/// evaluation of the mapped hand motion (dual_arm.hpp maps it); the object's own inertia adds
+/// its row through eq. (14). tests/core/test_dual_arm_feedforward.cpp forms Lambda~ and mu~.
 #include <array>
 
 #include "wbc/core/com_frame.hpp"
@@ -43,10 +48,10 @@ class Feedforward {
   static constexpr int kNz = NJ - 6 * NE;
   static_assert(kNz >= 1, "Feedforward: needs a null-space coordinate");
 
-  /// Needs computeControlTerms or computeAllTerms (with the task frames). On kSingular,
-  /// F_ff = 0 and tau_ff = 0.
+  /// Stage "transforms" of the control step: builds and factors J_ext = [J; Z] for the task
+  /// frames of `in` (the LU serves both solves of evaluate()). kSingular if a pivot vanishes.
   template <int NF>
-  Status compute(const Data<NJ, NF>& data, const FeedforwardInput<NJ, NE>& in, Vector6& F_ff, VectorN<NJ>& tau_ff) {
+  Status factor(const Data<NJ, NF>& data, const FeedforwardInput<NJ, NE>& in) {
     for (int i = 0; i < NE; ++i) {
       const auto f = static_cast<std::size_t>(in.frames[static_cast<std::size_t>(i)]);
       J_ext_.template middleRows<6>(6 * i) = data.frame_joint_jacobian_com[f];
@@ -55,7 +60,14 @@ class Feedforward {
       J_ext_.row(6 * NE + k).setZero();
       J_ext_(6 * NE + k, in.null_joints[static_cast<std::size_t>(k)]) = 1.0;
     }
-    if (!lu_.factor(J_ext_, 1e-10)) {
+    return lu_.factor(J_ext_, 1e-10) ? Status::kOk : Status::kSingular;
+  }
+
+  /// F_ff and tau_ff for the desired motion of `in`, after a successful factor() of the same
+  /// frames; on an invalid factorisation both are 0 and the result is kSingular.
+  template <int NF>
+  Status evaluate(const Data<NJ, NF>& data, const FeedforwardInput<NJ, NE>& in, Vector6& F_ff, VectorN<NJ>& tau_ff) const {
+    if (!lu_.valid()) {
       F_ff.setZero();
       tau_ff.setZero();
       return Status::kSingular;
@@ -91,6 +103,16 @@ class Feedforward {
     return Status::kOk;
   }
 
+  /// factor() and evaluate() in one. Needs computeControlTerms or computeAllTerms (with the
+  /// task frames). On kSingular, F_ff = 0 and tau_ff = 0.
+  template <int NF>
+  Status compute(const Data<NJ, NF>& data, const FeedforwardInput<NJ, NE>& in, Vector6& F_ff, VectorN<NJ>& tau_ff) {
+    (void)factor(data, in);
+    return evaluate(data, in, F_ff, tau_ff);
+  }
+
+  /// How far [J; Z] was from singular at the last compute (SmallLu::minPivotRatio).
+  double pivotRatio() const { return lu_.minPivotRatio(); }
   /// The last J_ext = [J; Z] (for the tests and the null-space checks).
   const MatrixRC<NJ, NJ>& extendedJacobian() const { return J_ext_; }
 

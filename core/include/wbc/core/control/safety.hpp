@@ -29,6 +29,10 @@ enum ControllerFlag : std::uint32_t {
   kFlagRampActive = 1u << 14,        ///< a gain, feedforward or load ramp is in progress
   kFlagWrenchResidual = 1u << 15,    ///< the contacts cannot realise the desired CoM wrench:
                                      ///< least-violating wrenches (residual over tolerance)
+  kFlagDualArmActive = 1u << 16,     ///< the object and coupling compliances act (blend > 0)
+  kFlagGraspLost = 1u << 17,         ///< latched until the next approach: the hands left their band
+  kFlagHandWrenchLimited = 1u << 18, ///< a hand wrench of eq. (14) was clamped
+  kFlagFeedforwardFaded = 1u << 19,  ///< near an arm singularity: feedforward faded ([J; Z] pivots)
 };
 
 /// Plausibility of one snapshot: returns the kFlagSensor* bits (0 = usable).
