@@ -12,9 +12,11 @@ target_compile_options(wbc_can_protocol PRIVATE ${WBC_CORE_FLAGS})
 
 add_library(wbc_drivers STATIC
   src/socketcan.cpp
+  src/bus_restarter.cpp
   src/joint_emulator.cpp)
 target_include_directories(wbc_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(wbc_drivers PUBLIC wbc_can_protocol wbc_hal)
+find_package(Threads REQUIRED)
+target_link_libraries(wbc_drivers PUBLIC wbc_can_protocol wbc_hal Threads::Threads)
 target_compile_options(wbc_drivers PRIVATE ${WBC_CORE_FLAGS})
 
 # Executables: the board loop and the stand-alone joint emulator (host tools: exceptions off

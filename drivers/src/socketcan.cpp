@@ -2,11 +2,8 @@
 
 #include <fcntl.h>
 #include <linux/can.h>
-#include <linux/can/netlink.h>
 #include <linux/can/raw.h>
 #include <linux/net_tstamp.h>
-#include <linux/netlink.h>
-#include <linux/rtnetlink.h>
 #include <net/if.h>
 #include <poll.h>
 #include <sys/socket.h>
@@ -300,58 +297,6 @@ int SocketCanTransport::flush() {
     total += n;
   }
   return total;
-}
-
-bool SocketCanTransport::requestControllerRestart() {
-  if (ifindex_ == 0) return false;
-  const int nl = ::socket(AF_NETLINK, SOCK_RAW | SOCK_CLOEXEC, NETLINK_ROUTE);
-  ++counters_.syscalls;
-  if (nl < 0) return false;
-  struct {
-    nlmsghdr header;
-    ifinfomsg info;
-    alignas(NLMSG_ALIGNTO) unsigned char attrs[64];
-  } req;
-  std::memset(&req, 0, sizeof(req));
-  req.header.nlmsg_type = RTM_NEWLINK;
-  req.header.nlmsg_flags = NLM_F_REQUEST | NLM_F_ACK;
-  req.header.nlmsg_seq = 1;
-  req.info.ifi_family = AF_UNSPEC;
-  req.info.ifi_index = ifindex_;
-  // IFLA_LINKINFO { IFLA_INFO_KIND "can", IFLA_INFO_DATA { IFLA_CAN_RESTART u32 1 } }
-  unsigned char* p = req.attrs;
-  auto put = [&p](unsigned short type, const void* data, unsigned short len) -> rtattr* {
-    auto* a = reinterpret_cast<rtattr*>(p);
-    a->rta_type = type;
-    a->rta_len = static_cast<unsigned short>(RTA_LENGTH(len));
-    if (len > 0) std::memcpy(RTA_DATA(a), data, len);
-    p += RTA_ALIGN(a->rta_len);
-    return a;
-  };
-  rtattr* linkinfo = put(IFLA_LINKINFO, nullptr, 0);
-  put(IFLA_INFO_KIND, "can", 4);
-  rtattr* data = put(IFLA_INFO_DATA, nullptr, 0);
-  const std::uint32_t one = 1;
-  put(IFLA_CAN_RESTART, &one, sizeof(one));
-  data->rta_len = static_cast<unsigned short>(p - reinterpret_cast<unsigned char*>(data));
-  linkinfo->rta_len = static_cast<unsigned short>(p - reinterpret_cast<unsigned char*>(linkinfo));
-  req.header.nlmsg_len = static_cast<std::uint32_t>(NLMSG_LENGTH(sizeof(ifinfomsg)) + static_cast<std::size_t>(p - req.attrs));
-  bool ok = false;
-  if (::send(nl, &req, req.header.nlmsg_len, 0) == static_cast<ssize_t>(req.header.nlmsg_len)) {
-    // rtnetlink answers within the send call, so the acknowledgement is already queued.
-    alignas(nlmsghdr) unsigned char reply[256];
-    const ssize_t n = ::recv(nl, reply, sizeof(reply), MSG_DONTWAIT);
-    if (n >= static_cast<ssize_t>(NLMSG_LENGTH(sizeof(nlmsgerr)))) {
-      const auto* h = reinterpret_cast<const nlmsghdr*>(reply);
-      if (h->nlmsg_type == NLMSG_ERROR) {
-        const auto* e = reinterpret_cast<const nlmsgerr*>(NLMSG_DATA(h));
-        ok = e->error == 0;
-      }
-    }
-  }
-  counters_.syscalls += 3;
-  ::close(nl);
-  return ok;
 }
 
 }  // namespace wbc::drivers

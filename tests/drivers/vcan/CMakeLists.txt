@@ -16,6 +16,9 @@ wbc_add_vcan_test(test_vcan_socketcan test_vcan_socketcan.cpp)
 wbc_add_vcan_test(test_vcan_faults test_vcan_faults.cpp ${PROJECT_SOURCE_DIR}/tests/core/alloc_counter.cpp)
 wbc_add_vcan_test(test_vcan_clean test_vcan_clean.cpp)
 wbc_add_vcan_test(test_vcan_interop test_vcan_interop.cpp)
+# No socket()/open()/close() inside the cycle after a bus-off (a system-call shim in the test).
+wbc_add_vcan_test(test_vcan_restart test_vcan_restart.cpp)
+target_link_libraries(test_vcan_restart PRIVATE ${CMAKE_DL_LIBS})
 
 # The board executable against the stand-alone emulator process (a shell script test).
 add_test(NAME test_vcan_board

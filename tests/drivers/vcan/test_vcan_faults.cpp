@@ -37,6 +37,9 @@ TEST_CASE("GIVEN the driver on vcan WHEN a bus-off restart is requested THEN net
   run.warmup();
   run.rig().injectToController(0, errorFrame(CAN_ERR_BUSOFF, 0));
   run.steps(12);
+  CHECK(run.rig().driver().ioCounters().restart_requests_sent == 1);
+  REQUIRE(run.rig().driver().restarter().waitIdle(2'000'000'000));  // the helper thread answers later
+  run.step();
   CHECK(run.rig().driver().ioCounters().restart_requests_failed == 1);  // vcan is no CAN controller
   CHECK(run.engine().busState(0) == BusState::kActive);
 }

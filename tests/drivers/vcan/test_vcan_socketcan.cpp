@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "vcan_support.hpp"
+#include "wbc/drivers/bus_restarter.hpp"
 
 using wbc::drivers::CanFilter;
 using wbc::drivers::CanFrame;
@@ -153,8 +154,23 @@ TEST_CASE("GIVEN bad names and vcan WHEN opened or restarted THEN the right stat
   CHECK(t.open("a-name-far-too-long-for-ifnamsiz", SocketCanOptions{}) == HalStatus::kInvalidInterface);
   CHECK(!t.isOpen());
   REQUIRE(t.open(ifc(), SocketCanOptions{}) == HalStatus::kOk);
-  CHECK(!t.requestControllerRestart());
   CHECK(t.counters().syscalls > 0);
+  // The restart helper: the kernel refuses IFLA_CAN_RESTART on vcan (no CAN controller).
+  wbc::drivers::BusRestarter restarter;
+  const int index = t.interfaceIndex();
+  REQUIRE(restarter.start(&index, 1) == HalStatus::kOk);
+  CHECK(restarter.running());
+  CHECK(restarter.request(0));
+  CHECK(!restarter.request(1));  // no such bus
+  REQUIRE(restarter.waitIdle(2'000'000'000));
+  CHECK(restarter.requested(0) == 1);
+  CHECK(restarter.failed(0) == 1);
+  CHECK(restarter.succeeded(0) == 0);
+  CHECK(restarter.lastError(0) != 0);
+  CHECK(restarter.cycleSyscalls() == 1);  // one eventfd write
+  restarter.stop();
+  CHECK(!restarter.running());
+  CHECK(!restarter.request(0));
 }
 
 TEST_CASE("GIVEN the driver on vcan WHEN configured with a missing interface THEN configure fails cleanly and nothing stays open") {

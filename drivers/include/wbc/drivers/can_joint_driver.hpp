@@ -2,20 +2,23 @@
 /// The SocketCAN joint driver: hal::JointBus<NJ> over several CAN FD buses, one raw socket per
 /// bus, the protocol logic in JointBusEngine.
 ///
-///   configure(): validates the layout, opens and binds the sockets (the only step that may
-///                allocate or fail for OS reasons)
+///   configure(): validates the layout, opens and binds the sockets, and starts the bus-off
+///                restart helper (BusRestarter: its netlink socket and thread) -- the only step
+///                that may allocate or fail for OS reasons
 ///   activate():  discards queued frames, resets health (all kMissing) and the bus states
 ///   read():      drains every socket (recvmmsg, non-blocking), then closes the cycle: fresh
 ///                frames -> kOk / kFault, missing -> kHeld for hold_cycles, then kStale
 ///   write():     one command frame per bus (send, non-blocking); kSafeMode when the driver
 ///                replaced the command by damping (bus-off, stale joint)
 ///   deactivate(): sends one damping command to every bus
-/// A bus that fails for good (restart budget used up) sends the driver to kError.
+/// A bus that fails for good (restart budget used up) sends the driver to kError. After a
+/// bus-off, read() only signals the restart helper; no socket is opened in the cycle.
 #include <linux/can/error.h>
 
 #include <array>
 #include <cstdint>
 
+#include "wbc/drivers/bus_restarter.hpp"
 #include "wbc/drivers/joint_bus_engine.hpp"
 #include "wbc/drivers/socketcan.hpp"
 #include "wbc/hal/devices.hpp"
@@ -25,6 +28,8 @@ namespace wbc::drivers {
 /// Per-bus transport statistics plus the restart attempts made.
 struct DriverIoCounters {
   std::uint64_t receive_calls = 0;
+  std::uint64_t restart_requests_sent = 0;       ///< restarts handed to the helper thread
+  std::uint64_t restart_requests_succeeded = 0;  ///< the kernel acknowledged the restart
   std::uint64_t restart_requests_failed = 0;  ///< netlink restart refused (vcan, no CAP_NET_ADMIN, restart-ms set)
   std::uint64_t flushed_at_activate = 0;
 };
@@ -39,9 +44,12 @@ class CanJointDriver final : public hal::JointBus<NJ> {
   const JointBusEngine& engine() const { return engine_; }
   const SocketCanTransport& transport(int bus) const { return transports_[static_cast<std::size_t>(bus)]; }
   const DriverIoCounters& ioCounters() const { return io_; }
-  /// Total system calls of all transports since configure (for the per-cycle budget).
+  /// The bus-off restart helper (its outcomes; waitIdle() for tests).
+  const BusRestarter& restarter() const { return restarter_; }
+  /// Total system calls of all transports since configure, plus the restart helper's wake-ups
+  /// made from the cycle (for the per-cycle budget; the helper's own calls are not the cycle's).
   std::uint64_t syscalls() const {
-    std::uint64_t s = 0;
+    std::uint64_t s = restarter_.cycleSyscalls();
     for (int b = 0; b < engine_.numBuses(); ++b) s += transports_[static_cast<std::size_t>(b)].counters().syscalls;
     return s;
   }
@@ -84,12 +92,19 @@ class CanJointDriver final : public hal::JointBus<NJ> {
     opt.num_filters = 1;
     opt.error_mask = kErrorClasses;
     opt.timestamps = true;
+    int ifindex[proto::kMaxBuses] = {};
     for (int b = 0; b < engine_.numBuses(); ++b) {
       s = transports_[static_cast<std::size_t>(b)].open(config_.buses[static_cast<std::size_t>(b)].interface, opt);
       if (s != hal::HalStatus::kOk) {
         for (int k = 0; k < b; ++k) transports_[static_cast<std::size_t>(k)].close();
         return s;
       }
+      ifindex[b] = transports_[static_cast<std::size_t>(b)].interfaceIndex();
+    }
+    s = restarter_.start(ifindex, engine_.numBuses());
+    if (s != hal::HalStatus::kOk) {
+      for (auto& t : transports_) t.close();
+      return s;
     }
     return hal::HalStatus::kOk;
   }
@@ -108,6 +123,7 @@ class CanJointDriver final : public hal::JointBus<NJ> {
     return onWrite(damp) == hal::HalStatus::kIoError ? hal::HalStatus::kIoError : hal::HalStatus::kOk;
   }
   hal::HalStatus onCleanup() override {
+    restarter_.stop();
     for (auto& t : transports_) t.close();
     return hal::HalStatus::kOk;
   }
@@ -118,10 +134,18 @@ class CanJointDriver final : public hal::JointBus<NJ> {
   hal::HalStatus onRead(JointMeasurements<NJ>& out) override {
     receive();
     engine_.finishRead();
+    // Bus-off restarts: only a signal to the helper thread (no socket, no netlink here). Its
+    // outcomes come back as counters; a refusal (restart-ms, vcan) changes nothing, because the
+    // engine watches the recovery by itself.
+    std::uint64_t succeeded = 0;
+    std::uint64_t failed = 0;
     for (int b = 0; b < engine_.numBuses(); ++b) {
-      if (engine_.takeRestartRequest(b) && !transports_[static_cast<std::size_t>(b)].requestControllerRestart())
-        ++io_.restart_requests_failed;  // restart-ms or a bus that needs none; recovery is watched anyway
+      if (engine_.takeRestartRequest(b) && restarter_.request(b)) ++io_.restart_requests_sent;
+      succeeded += restarter_.succeeded(b);
+      failed += restarter_.failed(b);
     }
+    if (succeeded > io_.restart_requests_succeeded) io_.restart_requests_succeeded = succeeded;
+    if (failed > io_.restart_requests_failed) io_.restart_requests_failed = failed;
     exportMeasurements(engine_, out);
     if (engine_.fatal()) {
       this->enterError(hal::HalStatus::kBusFailed);
@@ -157,6 +181,7 @@ class CanJointDriver final : public hal::JointBus<NJ> {
   JointBusEngine engine_;
   std::array<SocketCanTransport, proto::kMaxBuses> transports_{};
   std::array<CanFrame, proto::kMaxBuses> frames_{};
+  BusRestarter restarter_;
   DriverIoCounters io_;
 };
 

@@ -5,6 +5,8 @@
 /// count (SO_RXQ_OVFL). After open() nothing allocates: batches use fixed arrays.
 /// Every system call a transport makes is counted (counters().syscalls), for the driver's
 /// per-cycle budget; the free function waitAnyReadable() below is the one exception.
+/// Bus-off restarts are not the transport's job: BusRestarter (bus_restarter.hpp) does them
+/// off the real-time path.
 #include <array>
 #include <cstdint>
 
@@ -68,10 +70,6 @@ class SocketCanTransport {
   bool waitReadable(std::int64_t timeout_ns);
   /// Cumulative count of frames the kernel dropped because the receive queue was full.
   std::uint32_t kernelDrops() const { return kernel_drops_; }
-  /// Asks the kernel to restart the CAN controller after bus-off (netlink IFLA_CAN_RESTART,
-  /// like `ip link set DEV type can restart`). Needs CAP_NET_ADMIN and a real CAN device:
-  /// vcan and a device with restart-ms set answer with an error (false).
-  bool requestControllerRestart();
   /// Discards every frame waiting in the receive queue; returns how many.
   int flush();
 
