@@ -131,6 +131,7 @@ void FaultInjector::process(FaultTarget target, int bus, const TimedFrame& f, st
     switch (r.kind) {
       case FaultKind::kDrop: copies = 0; break;
       case FaultKind::kDuplicate: copies = 2; break;
+      case FaultKind::kBabble: copies = 1 + (r.param < 0 ? 0 : (r.param > 30 ? 30 : r.param)); break;
       case FaultKind::kCorrupt:
         if (frame.frame.len > 0) {
           const int bit = r.param % (frame.frame.len * 8);

@@ -23,6 +23,16 @@ bool decodeErrorFrame(const CanFrame& f, BusErrorEvents& out) {
     e.back_to_active = (c & CAN_ERR_CRTL_ACTIVE) != 0;
     e.controller_overflow = (c & (CAN_ERR_CRTL_RX_OVERFLOW | CAN_ERR_CRTL_TX_OVERFLOW)) != 0;
   }
+  if (e.protocol_violation) {
+    const std::uint8_t type = f.data[2];
+    const std::uint8_t location = f.data[3];
+    e.bit_error = (type & (CAN_ERR_PROT_BIT | CAN_ERR_PROT_BIT0 | CAN_ERR_PROT_BIT1)) != 0;
+    e.stuff_error = (type & CAN_ERR_PROT_STUFF) != 0;
+    e.form_error = (type & CAN_ERR_PROT_FORM) != 0;
+    e.crc_error = location == CAN_ERR_PROT_LOC_CRC_SEQ || location == CAN_ERR_PROT_LOC_CRC_DEL;
+    e.ack_error = location == CAN_ERR_PROT_LOC_ACK || location == CAN_ERR_PROT_LOC_ACK_DEL;
+  }
+  if (e.no_ack) e.ack_error = true;
   if ((cls & CAN_ERR_CNT) != 0) {
     e.has_error_counters = true;
     e.tx_error_counter = f.data[6];

@@ -14,9 +14,41 @@ const char* describe(BusState s) {
     case BusState::kBusOff: return "bus-off";
     case BusState::kRecovering: return "recovering";
     case BusState::kFailed: return "failed";
+    case BusState::kErrorWarning: return "error-warning";
   }
   return "unknown";
 }
+
+const char* describe(BusDegradation d) {
+  switch (d) {
+    case BusDegradation::kNone: return "none";
+    case BusDegradation::kErrorBurst: return "protocol error burst";
+    case BusDegradation::kNoAck: return "no ACK";
+    case BusDegradation::kTransceiver: return "transceiver fault";
+    case BusDegradation::kTxTimeout: return "TX timeout";
+    case BusDegradation::kControllerOverflow: return "controller overflow";
+    case BusDegradation::kSocketOverflow: return "socket queue overflow";
+    case BusDegradation::kBabblingNode: return "babbling node";
+    case BusDegradation::kBabblingForeign: return "babbling foreign identifiers";
+  }
+  return "unknown";
+}
+
+namespace {
+
+// Counter structs hold only uint64 fields: sums and comparisons work field-blind.
+template <class T>
+void addCounters(T& total, const T& c) {
+  static_assert(sizeof(T) % sizeof(std::uint64_t) == 0, "counter structs hold only uint64");
+  std::uint64_t t[sizeof(T) / 8];
+  std::uint64_t a[sizeof(T) / 8];
+  std::memcpy(t, &total, sizeof(T));
+  std::memcpy(a, &c, sizeof(T));
+  for (std::size_t i = 0; i < sizeof(T) / 8; ++i) t[i] += a[i];
+  std::memcpy(&total, t, sizeof(T));
+}
+
+}  // namespace
 
 HalStatus JointBusEngine::configure(const JointDriverConfig& config, int num_joints) {
   configured_ = false;
@@ -25,6 +57,11 @@ HalStatus JointBusEngine::configure(const JointDriverConfig& config, int num_joi
   if (config.hold_cycles < 0 || config.hold_cycles > 10) return HalStatus::kInvalidConfig;
   if (config.restart_holdoff_cycles < 1 || config.max_bus_off_events < 0 || config.recovery_timeout_cycles < 1 ||
       config.reenable_cycles < 1)
+    return HalStatus::kInvalidConfig;
+  if (config.error_burst_threshold < 1 || config.error_burst_threshold > 1000 || config.error_window_cycles < 1 ||
+      config.error_window_cycles > kMaxErrorWindowCycles || config.degraded_clear_cycles < 1 ||
+      config.degraded_clear_cycles > 1'000'000 || config.babble_max_frames_per_cycle < 1 ||
+      config.babble_max_frames_per_cycle > 255 || config.babble_clear_cycles < 1 || config.babble_clear_cycles > 1'000'000)
     return HalStatus::kInvalidConfig;
   if (!(config.safe_damping_Nm_s_per_rad >= 0.0) || !(config.max_damping_Nm_s_per_rad >= 0.0) ||
       !std::isfinite(config.safe_damping_Nm_s_per_rad) || !std::isfinite(config.max_damping_Nm_s_per_rad))
@@ -69,9 +106,18 @@ void JointBusEngine::activate() {
     jr.fresh = false;
     jr.ever_received = false;
     jr.cycles_since_fresh = 0;
+    jr.frames_this_cycle = 0;
+    jr.babble_cycles_left = 0;
   }
   for (int b = 0; b < config_.num_buses; ++b) {
     BusRuntime& br = buses_[static_cast<std::size_t>(b)];
+    br.protocol_errors_this_cycle = 0;
+    br.unknown_this_cycle = 0;
+    br.pending_degradation = BusDegradation::kNone;
+    br.window.fill(0);
+    br.window_next = 0;
+    br.degraded_cycles_left = 0;
+    br.degradation = BusDegradation::kNone;
     br.state = BusState::kActive;
     br.sent_since_activation = false;
     br.cycles_in_state = 0;
@@ -101,6 +147,26 @@ void JointBusEngine::onErrorFrame(BusRuntime& bus, const BusErrorEvents& e) {
   if (e.protocol_violation || e.no_ack || e.tx_timeout || e.controller_overflow || e.transceiver ||
       e.lost_arbitration || e.bus_error)
     ++c.protocol_errors;
+  if (e.bit_error) ++c.bit_errors;
+  if (e.stuff_error) ++c.stuff_errors;
+  if (e.form_error) ++c.form_errors;
+  if (e.crc_error) ++c.crc_errors;
+  if (e.ack_error) ++c.ack_errors;
+  if (e.tx_timeout) ++c.tx_timeouts;
+  if (e.transceiver) ++c.transceiver_errors;
+  if (e.controller_overflow) ++c.controller_overflows;
+  if (e.lost_arbitration) ++c.lost_arbitration;
+  // Reactions (closed at finishRead): classes that mean frames did not get through degrade the
+  // bus at once; single bit/stuff/form/CRC errors are retransmitted by the controller and only
+  // a burst of them degrades it.
+  BusDegradation immediate = BusDegradation::kNone;
+  if (e.ack_error) immediate = BusDegradation::kNoAck;
+  else if (e.transceiver) immediate = BusDegradation::kTransceiver;
+  else if (e.tx_timeout) immediate = BusDegradation::kTxTimeout;
+  else if (e.controller_overflow) immediate = BusDegradation::kControllerOverflow;
+  if (immediate != BusDegradation::kNone && bus.pending_degradation == BusDegradation::kNone)
+    bus.pending_degradation = immediate;
+  if ((e.protocol_violation && !e.ack_error) || e.bus_error) ++bus.protocol_errors_this_cycle;
   if (e.bus_off) {
     ++c.bus_off;
     if (bus.state != BusState::kBusOff && bus.state != BusState::kFailed) {
@@ -120,8 +186,42 @@ void JointBusEngine::onErrorFrame(BusRuntime& bus, const BusErrorEvents& e) {
     bus.valid_since_restart = false;
     return;
   }
-  if (e.error_passive && bus.state == BusState::kActive) setBusState(bus, BusState::kErrorPassive);
-  if (e.back_to_active && bus.state == BusState::kErrorPassive) setBusState(bus, BusState::kActive);
+  // The controller's error state follows the latest state it reports (up and down).
+  const bool running =
+      bus.state == BusState::kActive || bus.state == BusState::kErrorWarning || bus.state == BusState::kErrorPassive;
+  if (!running) return;
+  if (e.error_passive) setBusState(bus, BusState::kErrorPassive);
+  else if (e.error_warning) setBusState(bus, BusState::kErrorWarning);
+  else if (e.back_to_active) setBusState(bus, BusState::kActive);
+}
+
+void JointBusEngine::degrade(BusRuntime& bus, BusDegradation why) {
+  if (bus.degraded_cycles_left == 0) ++bus.counters.degraded_events;
+  bus.degradation = why;
+  bus.degraded_cycles_left = static_cast<std::uint32_t>(config_.degraded_clear_cycles);
+}
+
+void JointBusEngine::closeBusFaultWindow(BusRuntime& bus) {
+  const int window = config_.error_window_cycles;
+  bus.window[static_cast<std::size_t>(bus.window_next)] =
+      static_cast<std::uint16_t>(bus.protocol_errors_this_cycle > 0xFFFFu ? 0xFFFFu : bus.protocol_errors_this_cycle);
+  bus.window_next = (bus.window_next + 1) % window;
+  std::uint32_t in_window = 0;
+  for (int i = 0; i < window; ++i) in_window += bus.window[static_cast<std::size_t>(i)];
+  const bool errors_now = bus.protocol_errors_this_cycle > 0;
+  const bool burst = errors_now && in_window >= static_cast<std::uint32_t>(config_.error_burst_threshold);
+  if (burst && !(bus.degraded_cycles_left > 0 && bus.degradation == BusDegradation::kErrorBurst)) ++bus.counters.error_bursts;
+  if (bus.pending_degradation != BusDegradation::kNone) degrade(bus, bus.pending_degradation);
+  else if (burst) degrade(bus, BusDegradation::kErrorBurst);
+  else if (errors_now && bus.degraded_cycles_left > 0) bus.degraded_cycles_left = static_cast<std::uint32_t>(config_.degraded_clear_cycles);
+  else if (bus.degraded_cycles_left > 0) --bus.degraded_cycles_left;
+  if (bus.unknown_this_cycle > static_cast<std::uint32_t>(config_.babble_max_frames_per_cycle)) {
+    ++bus.counters.babbling_foreign_events;
+    degrade(bus, BusDegradation::kBabblingForeign);
+  }
+  bus.protocol_errors_this_cycle = 0;
+  bus.unknown_this_cycle = 0;
+  bus.pending_degradation = BusDegradation::kNone;
 }
 
 void JointBusEngine::onSocketDrops(int bus, std::uint32_t total_dropped) {
@@ -130,6 +230,7 @@ void JointBusEngine::onSocketDrops(int bus, std::uint32_t total_dropped) {
   if (total_dropped > br.socket_drops_seen) {
     br.counters.socket_drops += total_dropped - br.socket_drops_seen;
     br.socket_drops_seen = total_dropped;
+    if (br.pending_degradation == BusDegradation::kNone) br.pending_degradation = BusDegradation::kSocketOverflow;
   }
 }
 
@@ -158,10 +259,12 @@ void JointBusEngine::onStateFrame(int bus, const CanFrame& frame, std::uint64_t 
   if ((frame.flags & (CanFrame::kExtended | CanFrame::kRemote)) != 0 || !proto::parseStateId(frame.id, id_bus, id_node) ||
       id_bus != bus || id_node > layout.num_nodes) {
     ++br.counters.unknown_id;
+    ++br.unknown_this_cycle;
     return;
   }
   JointRuntime& jr = joints_[static_cast<std::size_t>(layout.joint_of_node[static_cast<std::size_t>(id_node - 1)])];
   JointCounters& c = jr.counters;
+  ++jr.frames_this_cycle;  // whatever its content: the rate is what a babbling node gives away
   proto::StateFrameData d;
   switch (proto::decodeState(frame, bus, id_node, d)) {
     case proto::DecodeStatus::kOk: break;
@@ -189,6 +292,24 @@ void JointBusEngine::onStateFrame(int bus, const CanFrame& frame, std::uint64_t 
 
 void JointBusEngine::finishRead() {
   if (!configured_) return;
+  // Fault classes and babbling first: they set this cycle's hold budgets.
+  for (int b = 0; b < config_.num_buses; ++b) closeBusFaultWindow(buses_[static_cast<std::size_t>(b)]);
+  for (int j = 0; j < num_joints_; ++j) {
+    JointRuntime& jr = joints_[static_cast<std::size_t>(j)];
+    BusRuntime& br = buses_[static_cast<std::size_t>(jr.bus)];
+    if (jr.frames_this_cycle > static_cast<std::uint32_t>(config_.babble_max_frames_per_cycle)) {
+      if (jr.babble_cycles_left == 0) {
+        ++jr.counters.babbling_events;
+        ++br.counters.babbling_events;
+      }
+      jr.babble_cycles_left = static_cast<std::uint32_t>(config_.babble_clear_cycles);
+      degrade(br, BusDegradation::kBabblingNode);
+      safe_mode_ = true;  // a babbling node can starve the whole bus: nothing on it is trusted
+    } else if (jr.babble_cycles_left > 0) {
+      --jr.babble_cycles_left;
+    }
+    jr.frames_this_cycle = 0;
+  }
   bool any_unusable = false;
   for (int j = 0; j < num_joints_; ++j) {
     JointRuntime& jr = joints_[static_cast<std::size_t>(j)];
@@ -197,6 +318,15 @@ void JointBusEngine::finishRead() {
     const BusRuntime& br = buses_[static_cast<std::size_t>(jr.bus)];
     const bool bus_dead = br.state == BusState::kBusOff || br.state == BusState::kFailed;
     const ChannelHealth before = out.health;
+    if (jr.babble_cycles_left > 0) {
+      // Its frames are not used (they may be anyone's); the last good values stay for logs.
+      out.health = ChannelHealth::kFault;
+      out.fault_code = driver_fault::kBabbling;
+      ++c.babbling_cycles;
+      ++jr.cycles_since_fresh;
+      jr.fresh = false;
+      continue;
+    }
     if (jr.fresh && !bus_dead) {
       const proto::StateFrameData& d = jr.fresh_frame;
       ++c.frames_accepted;
@@ -219,7 +349,10 @@ void JointBusEngine::finishRead() {
       if (jr.cycles_since_fresh > static_cast<std::uint32_t>(config_.hold_cycles) + 1) any_unusable = true;
     } else {
       ++jr.cycles_since_fresh;
-      const int budget = (bus_dead || br.state == BusState::kErrorPassive) ? 0 : config_.hold_cycles;
+      const bool degraded = br.degraded_cycles_left > 0;
+      const int budget = (bus_dead || br.state == BusState::kErrorPassive || degraded) ? 0
+                         : br.state == BusState::kErrorWarning ? (config_.hold_cycles < 1 ? config_.hold_cycles : 1)
+                                                               : config_.hold_cycles;
       if (jr.cycles_since_fresh <= static_cast<std::uint32_t>(budget)) {
         out.health = ChannelHealth::kHeld;
         ++c.held_cycles;
@@ -239,6 +372,7 @@ void JointBusEngine::finishRead() {
 
   for (int b = 0; b < config_.num_buses; ++b) {
     BusRuntime& br = buses_[static_cast<std::size_t>(b)];
+    if (br.degraded_cycles_left > 0) ++br.counters.degraded_cycles;
     ++br.cycles_in_state;
     if (br.state == BusState::kBusOff && br.cycles_in_state >= static_cast<std::uint32_t>(config_.restart_holdoff_cycles)) {
       br.restart_request = true;
@@ -322,7 +456,7 @@ bool JointBusEngine::requestReenable() {
   if (!configured_ || fatal_) return false;
   for (int b = 0; b < config_.num_buses; ++b) {
     const BusState s = buses_[static_cast<std::size_t>(b)].state;
-    if (s != BusState::kActive && s != BusState::kErrorPassive) return false;
+    if (s != BusState::kActive && s != BusState::kErrorWarning && s != BusState::kErrorPassive) return false;
   }
   for (int j = 0; j < num_joints_; ++j) {
     const JointReading& r = joints_[static_cast<std::size_t>(j)].reading;
@@ -345,47 +479,13 @@ bool JointBusEngine::takeRestartRequest(int bus) {
 
 JointCounters JointBusEngine::totalJointCounters() const {
   JointCounters t;
-  for (int j = 0; j < num_joints_; ++j) {
-    const JointCounters& c = joints_[static_cast<std::size_t>(j)].counters;
-    t.frames_accepted += c.frames_accepted;
-    t.crc_errors += c.crc_errors;
-    t.wrong_source += c.wrong_source;
-    t.malformed += c.malformed;
-    t.repeated += c.repeated;
-    t.reordered += c.reordered;
-    t.too_old += c.too_old;
-    t.lost += c.lost;
-    t.delayed += c.delayed;
-    t.held_cycles += c.held_cycles;
-    t.stale_events += c.stale_events;
-    t.stale_cycles += c.stale_cycles;
-    t.missing_cycles += c.missing_cycles;
-    t.node_fault_events += c.node_fault_events;
-  }
+  for (int j = 0; j < num_joints_; ++j) addCounters(t, joints_[static_cast<std::size_t>(j)].counters);
   return t;
 }
 
 BusCounters JointBusEngine::totalBusCounters() const {
   BusCounters t;
-  for (int b = 0; b < config_.num_buses; ++b) {
-    const BusCounters& c = buses_[static_cast<std::size_t>(b)].counters;
-    t.rx_frames += c.rx_frames;
-    t.tx_frames += c.tx_frames;
-    t.tx_failed += c.tx_failed;
-    t.unknown_id += c.unknown_id;
-    t.error_frames += c.error_frames;
-    t.error_warning += c.error_warning;
-    t.error_passive += c.error_passive;
-    t.back_to_active += c.back_to_active;
-    t.bus_off += c.bus_off;
-    t.restarted += c.restarted;
-    t.restarts_requested += c.restarts_requested;
-    t.protocol_errors += c.protocol_errors;
-    t.commands_sanitized += c.commands_sanitized;
-    t.torque_clamped += c.torque_clamped;
-    t.safe_mode_commands += c.safe_mode_commands;
-    t.socket_drops += c.socket_drops;
-  }
+  for (int b = 0; b < config_.num_buses; ++b) addCounters(t, buses_[static_cast<std::size_t>(b)].counters);
   return t;
 }
 

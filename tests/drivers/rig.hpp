@@ -19,12 +19,15 @@ inline constexpr std::uint64_t kPeriodNs = 1'000'000;
 using Measurements = JointMeasurements<NJ>;
 using Command = JointCommand<NJ>;
 
-/// Driver configuration for tests: the TORO-like 4-bus layout, short bus-off holdoff.
+/// Driver configuration for tests: the TORO-like 4-bus layout, short bus-off holdoff, short
+/// recovery from degraded buses and babbling nodes.
 inline drivers::JointDriverConfig testDriverConfig(const char* const names[4]) {
   drivers::JointDriverConfig c = drivers::toroLikeDriverConfig(names);
   c.restart_holdoff_cycles = 10;
   c.recovery_timeout_cycles = 40;
   c.max_bus_off_events = 3;
+  c.degraded_clear_cycles = 20;  // fault classes: shorter recovery than the default 100
+  c.babble_clear_cycles = 20;
   return c;
 }
 

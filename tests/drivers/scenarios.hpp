@@ -208,6 +208,16 @@ inline drivers::CanFrame errorFrame(std::uint32_t error_class, std::uint8_t cont
   return f;
 }
 
+/// A protocol-violation error frame (CAN_ERR_PROT) of the given type and location.
+inline drivers::CanFrame protocolErrorFrame(std::uint8_t type, std::uint8_t location) {
+  drivers::CanFrame f = errorFrame(CAN_ERR_PROT, 0);
+  f.data[2] = type;
+  f.data[3] = location;
+  return f;
+}
+
+inline constexpr int kTestClearCycles = 20;  // testDriverConfig: degraded_clear_cycles, babble_clear_cycles
+
 // ---- the scenarios (doctest test-case templates over the rig type) -------------------------------
 
 TEST_CASE_TEMPLATE_DEFINE("GIVEN a clean bus WHEN 200 cycles run THEN every joint is fresh and nothing is counted wrong", R,
@@ -791,6 +801,264 @@ TEST_CASE_TEMPLATE_DEFINE("GIVEN non-finite, negative or too large commands WHEN
   CHECK(run.bc(1).torque_clamped == 1);
   run.step();
   CHECK(run.allHealthy());
+  run.checkInvariants();
+}
+
+// ---- bus fault classes (docs/drivers.md, "Bus fault classes") -----------------------------------
+
+TEST_CASE_TEMPLATE_DEFINE("GIVEN single bit, stuff, form and CRC errors below the burst threshold WHEN read THEN counted by type, the bus "
+                          "stays active and a missing frame is still held",
+                          R, protocol_errors_single) {
+  Run<R> run;
+  run.warmup();
+  const std::uint8_t types[4] = {CAN_ERR_PROT_BIT, CAN_ERR_PROT_STUFF, CAN_ERR_PROT_FORM, CAN_ERR_PROT_UNSPEC};
+  const std::uint8_t locations[4] = {CAN_ERR_PROT_LOC_DATA, CAN_ERR_PROT_LOC_ID28_21, CAN_ERR_PROT_LOC_EOF,
+                                     CAN_ERR_PROT_LOC_CRC_SEQ};
+  for (int i = 0; i < 4; ++i) {  // 4 errors within the 10-cycle window: one fewer than a burst
+    run.rig().injectToController(kTargetBus, protocolErrorFrame(types[i], locations[i]));
+    run.step();
+    CHECK(run.engine().busDegradation(kTargetBus) == drivers::BusDegradation::kNone);
+    CHECK(run.engine().busState(kTargetBus) == BusState::kActive);
+  }
+  CHECK(run.bc(kTargetBus).bit_errors == 1);
+  CHECK(run.bc(kTargetBus).stuff_errors == 1);
+  CHECK(run.bc(kTargetBus).form_errors == 1);
+  CHECK(run.bc(kTargetBus).crc_errors == 1);
+  CHECK(run.bc(kTargetBus).protocol_errors == 4);
+  CHECK(run.bc(kTargetBus).error_bursts == 0);
+  const std::uint64_t F = run.cycle();
+  run.addRule(FaultKind::kDrop, FaultTarget::kState, kTargetBus, kTargetNode, F, F);
+  run.step();
+  run.step();
+  CHECK(run.h(kTargetJoint) == ChannelHealth::kHeld);  // the normal hold budget
+  CHECK(!run.engine().safeMode());
+  run.checkInvariants();
+}
+
+TEST_CASE_TEMPLATE_DEFINE("GIVEN a burst of protocol errors WHEN read THEN the bus is degraded at once (a missing frame is stale, safe "
+                          "mode), and normal again after 20 error-free cycles",
+                          R, protocol_error_burst) {
+  Run<R> run;
+  run.warmup();
+  const std::uint8_t types[5] = {CAN_ERR_PROT_BIT0, CAN_ERR_PROT_BIT1, CAN_ERR_PROT_STUFF, CAN_ERR_PROT_FORM,
+                                 CAN_ERR_PROT_BIT | CAN_ERR_PROT_TX};
+  for (std::uint8_t t : types) run.rig().injectToController(kTargetBus, protocolErrorFrame(t, CAN_ERR_PROT_LOC_DATA));
+  run.step();  // the cycle that reads them: detected at once
+  CHECK(run.engine().busDegradation(kTargetBus) == drivers::BusDegradation::kErrorBurst);
+  CHECK(run.bc(kTargetBus).error_bursts == 1);
+  CHECK(run.bc(kTargetBus).degraded_events == 1);
+  CHECK(run.bc(kTargetBus).bit_errors == 3);
+  CHECK(run.allHealthy());  // degraded, not dead: every frame still arrives
+  CHECK(!run.engine().safeMode());
+  CHECK(run.engine().busDegradation(1) == drivers::BusDegradation::kNone);  // other buses untouched
+  const std::uint64_t F = run.cycle();
+  run.addRule(FaultKind::kDrop, FaultTarget::kState, kTargetBus, kTargetNode, F, F);
+  run.step();
+  run.step();
+  CHECK(run.h(kTargetJoint) == ChannelHealth::kStale);  // no hold budget on a degraded bus
+  CHECK(run.engine().safeMode());
+  run.steps(kTestClearCycles - 3);  // 19 error-free cycles after the burst
+  CHECK(run.engine().busDegradation(kTargetBus) == drivers::BusDegradation::kErrorBurst);
+  run.step();  // the 20th
+  CHECK(run.engine().busDegradation(kTargetBus) == drivers::BusDegradation::kNone);
+  CHECK(run.bc(kTargetBus).degraded_cycles == static_cast<std::uint64_t>(kTestClearCycles));
+  CHECK(run.rig().requestReenable());
+  run.step();
+  const std::uint64_t G = run.cycle();
+  run.addRule(FaultKind::kDrop, FaultTarget::kState, kTargetBus, kTargetNode, G, G);
+  run.step();
+  run.step();
+  CHECK(run.h(kTargetJoint) == ChannelHealth::kHeld);  // the hold budget is back
+  CHECK(!run.engine().safeMode());
+  // Errors spread out (one every 3 cycles: at most 4 in any 10-cycle window) never make a burst.
+  for (int i = 0; i < 6; ++i) {
+    run.rig().injectToController(kTargetBus, protocolErrorFrame(CAN_ERR_PROT_STUFF, CAN_ERR_PROT_LOC_DATA));
+    run.steps(3);
+  }
+  CHECK(run.bc(kTargetBus).error_bursts == 1);
+  CHECK(run.engine().busDegradation(kTargetBus) == drivers::BusDegradation::kNone);
+  run.checkInvariants();
+}
+
+TEST_CASE_TEMPLATE_DEFINE("GIVEN an ACK error WHEN read THEN the bus is degraded at once: a missing frame is stale, safe mode; normal after 20 "
+                          "error-free cycles",
+                          R, ack_error) {
+  Run<R> run;
+  run.warmup();
+  run.rig().injectToController(kTargetBus, errorFrame(CAN_ERR_ACK, 0));
+  run.step();
+  CHECK(run.engine().busDegradation(kTargetBus) == drivers::BusDegradation::kNoAck);
+  CHECK(run.bc(kTargetBus).ack_errors == 1);
+  CHECK(run.allHealthy());
+  run.rig().injectToController(kTargetBus, protocolErrorFrame(CAN_ERR_PROT_UNSPEC, CAN_ERR_PROT_LOC_ACK));
+  run.step();  // an error in the ACK slot is an ACK error too; it restarts the 20 cycles
+  CHECK(run.bc(kTargetBus).ack_errors == 2);
+  CHECK(run.bc(kTargetBus).degraded_events == 1);
+  CHECK(run.bc(kTargetBus).error_bursts == 0);
+  const std::uint64_t F = run.cycle();
+  run.addRule(FaultKind::kDrop, FaultTarget::kState, kTargetBus, kTargetNode, F, F);
+  run.step();
+  run.step();
+  CHECK(run.h(kTargetJoint) == ChannelHealth::kStale);
+  CHECK(run.engine().safeMode());
+  run.steps(kTestClearCycles - 3);
+  CHECK(run.engine().busDegradation(kTargetBus) == drivers::BusDegradation::kNoAck);
+  run.step();
+  CHECK(run.engine().busDegradation(kTargetBus) == drivers::BusDegradation::kNone);
+  CHECK(run.rig().requestReenable());
+  run.checkInvariants();
+}
+
+TEST_CASE_TEMPLATE_DEFINE("GIVEN error-warning WHEN a frame is missing THEN held one cycle only (stale on the 2nd); passive -> warning -> "
+                          "active follow the controller",
+                          R, error_warning) {
+  Run<R> run;
+  run.warmup();
+  run.rig().injectToController(kTargetBus, errorFrame(CAN_ERR_CRTL, CAN_ERR_CRTL_TX_WARNING));
+  run.step();
+  CHECK(run.engine().busState(kTargetBus) == BusState::kErrorWarning);
+  CHECK(run.bc(kTargetBus).error_warning == 1);
+  CHECK(run.allHealthy());
+  const std::uint64_t F = run.cycle();
+  run.addRule(FaultKind::kDrop, FaultTarget::kState, kTargetBus, kTargetNode, F, F + 1);
+  run.step();
+  run.step();
+  CHECK(run.h(kTargetJoint) == ChannelHealth::kHeld);
+  CHECK(!run.engine().safeMode());
+  run.step();
+  CHECK(run.h(kTargetJoint) == ChannelHealth::kStale);  // on an active bus: held, held, stale
+  CHECK(run.engine().safeMode());
+  run.step();
+  CHECK(run.h(kTargetJoint) == ChannelHealth::kOk);
+  run.rig().injectToController(kTargetBus, errorFrame(CAN_ERR_CRTL, CAN_ERR_CRTL_RX_PASSIVE));
+  run.step();
+  CHECK(run.engine().busState(kTargetBus) == BusState::kErrorPassive);
+  run.rig().injectToController(kTargetBus, errorFrame(CAN_ERR_CRTL, CAN_ERR_CRTL_RX_WARNING));
+  run.step();
+  CHECK(run.engine().busState(kTargetBus) == BusState::kErrorWarning);  // counters going down
+  run.rig().injectToController(kTargetBus, errorFrame(CAN_ERR_CRTL, CAN_ERR_CRTL_ACTIVE));
+  run.step();
+  CHECK(run.engine().busState(kTargetBus) == BusState::kActive);
+  CHECK(run.bc(kTargetBus).back_to_active == 1);
+  CHECK(run.rig().requestReenable());
+  run.step();
+  const std::uint64_t G = run.cycle();
+  run.addRule(FaultKind::kDrop, FaultTarget::kState, kTargetBus, kTargetNode, G, G + 1);
+  run.steps(3);
+  CHECK(run.h(kTargetJoint) == ChannelHealth::kHeld);  // two held cycles again
+  CHECK(!run.engine().safeMode());
+  run.checkInvariants();
+}
+
+TEST_CASE_TEMPLATE_DEFINE("GIVEN a controller overflow, a transceiver fault or a TX timeout WHEN read THEN counted and the bus is degraded at "
+                          "once",
+                          R, immediate_classes) {
+  struct Case {
+    std::uint32_t cls;
+    std::uint8_t controller_bits;
+    drivers::BusDegradation want;
+    std::uint64_t drivers::BusCounters::*counter;
+  };
+  const Case cases[] = {
+      {CAN_ERR_CRTL, CAN_ERR_CRTL_RX_OVERFLOW, drivers::BusDegradation::kControllerOverflow, &drivers::BusCounters::controller_overflows},
+      {CAN_ERR_CRTL, CAN_ERR_CRTL_TX_OVERFLOW, drivers::BusDegradation::kControllerOverflow, &drivers::BusCounters::controller_overflows},
+      {CAN_ERR_TRX, 0, drivers::BusDegradation::kTransceiver, &drivers::BusCounters::transceiver_errors},
+      {CAN_ERR_TX_TIMEOUT, 0, drivers::BusDegradation::kTxTimeout, &drivers::BusCounters::tx_timeouts},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(drivers::describe(c.want));
+    Run<R> run;
+    run.warmup();
+    run.rig().injectToController(1, errorFrame(c.cls, c.controller_bits));
+    run.step();
+    CHECK(run.engine().busDegradation(1) == c.want);
+    CHECK(run.bc(1).*(c.counter) == 1);
+    CHECK(run.engine().busState(1) == BusState::kActive);
+    CHECK(run.allHealthy());
+    const std::uint64_t F = run.cycle();
+    run.addRule(FaultKind::kDrop, FaultTarget::kState, 1, 2, F, F);
+    run.step();
+    run.step();
+    CHECK(run.h(7) == ChannelHealth::kStale);  // bus 1 node 2
+    CHECK(run.engine().safeMode());
+    run.steps(kTestClearCycles - 2);
+    CHECK(run.engine().busDegradation(1) == drivers::BusDegradation::kNone);
+    CHECK(run.rig().requestReenable());
+    run.checkInvariants();
+  }
+}
+
+TEST_CASE_TEMPLATE_DEFINE("GIVEN a babbling node WHEN it sends more frames per cycle than the protocol allows THEN its joint is a fault at once "
+                          "(driver code kBabbling), safe mode, the bus degraded; cleared after 20 cycles within the rate",
+                          R, babbling_node) {
+  Run<R> run;
+  run.warmup();
+  std::uint64_t F = run.cycle();
+  // At the limit (3 frames per cycle: the answer and 2 copies) it is only counted repeated.
+  run.addRule(FaultKind::kBabble, FaultTarget::kState, kTargetBus, kTargetNode, F, F + 4, 2);
+  run.steps(7);
+  CHECK(run.allHealthy());
+  CHECK(run.jc(kTargetJoint).babbling_events == 0);
+  CHECK(run.jc(kTargetJoint).repeated == 10);
+  CHECK(!run.engine().safeMode());
+  F = run.cycle();
+  run.addRule(FaultKind::kBabble, FaultTarget::kState, kTargetBus, kTargetNode, F, F + 4, 5);  // 6 per cycle
+  run.step();
+  for (int i = 0; i < 5; ++i) {
+    run.step();  // detected in the first cycle that reads them
+    CHECK(run.h(kTargetJoint) == ChannelHealth::kFault);
+    CHECK(run.meas().fault_code[kTargetJoint] == drivers::driver_fault::kBabbling);
+    CHECK(run.engine().babbling(kTargetJoint));
+    CHECK(run.engine().safeMode());
+    CHECK(run.engine().busDegradation(kTargetBus) == drivers::BusDegradation::kBabblingNode);
+    CHECK(run.healthyExcept(kTargetJoint));
+  }
+  CHECK(run.jc(kTargetJoint).babbling_events == 1);
+  CHECK(run.bc(kTargetBus).babbling_events == 1);
+  CHECK(!run.rig().requestReenable());
+  run.steps(kTestClearCycles - 1);  // 19 cycles within the rate
+  CHECK(run.h(kTargetJoint) == ChannelHealth::kFault);
+  run.step();  // the 20th
+  CHECK(run.h(kTargetJoint) == ChannelHealth::kOk);
+  CHECK(!run.engine().babbling(kTargetJoint));
+  CHECK(run.jc(kTargetJoint).babbling_cycles == 5u + static_cast<std::uint64_t>(kTestClearCycles) - 1u);
+  CHECK(run.engine().safeMode());  // latched until the controller re-enables
+  CHECK(run.rig().requestReenable());
+  run.steps(3);
+  CHECK(run.allHealthy());
+  CHECK(!run.engine().safeMode());
+  // Babbling garbage (bad CRC) is detected by its rate just the same.
+  drivers::CanFrame junk;
+  junk.flags = drivers::CanFrame::kFd | drivers::CanFrame::kBrs;
+  junk.len = 16;
+  junk.id = drivers::proto::stateId(0, 4);
+  for (int i = 0; i < 5; ++i) {
+    junk.data[0] = static_cast<std::uint8_t>(i);
+    run.rig().injectToController(0, junk);
+  }
+  run.step();
+  CHECK(run.h(3) == ChannelHealth::kFault);
+  CHECK(run.meas().fault_code[3] == drivers::driver_fault::kBabbling);
+  CHECK(run.jc(3).babbling_events == 1);
+  run.checkInvariants();
+}
+
+TEST_CASE_TEMPLATE_DEFINE("GIVEN frames on unknown identifiers over the rate WHEN read THEN a babbling foreign node: the bus is degraded, no "
+                          "joint blamed",
+                          R, babbling_foreign) {
+  Run<R> run;
+  run.warmup();
+  drivers::CanFrame f;
+  f.flags = drivers::CanFrame::kFd | drivers::CanFrame::kBrs;
+  f.len = 16;
+  f.id = drivers::proto::stateId(0, 7);  // no node 7 on the 6-node bus 0
+  for (int i = 0; i < 4; ++i) run.rig().injectToController(0, f);
+  run.step();
+  CHECK(run.bc(0).unknown_id == 4);
+  CHECK(run.bc(0).babbling_foreign_events == 1);
+  CHECK(run.engine().busDegradation(0) == drivers::BusDegradation::kBabblingForeign);
+  CHECK(run.allHealthy());
+  CHECK(!run.engine().safeMode());
   run.checkInvariants();
 }
 

@@ -32,6 +32,13 @@ TEST_CASE_TEMPLATE_APPLY(bus_off_kernel_restart, std::tuple<MemoryRig>);
 TEST_CASE_TEMPLATE_APPLY(bus_off_budget, std::tuple<MemoryRig>);
 TEST_CASE_TEMPLATE_APPLY(recovery_timeout, std::tuple<MemoryRig>);
 TEST_CASE_TEMPLATE_APPLY(sanitize, std::tuple<MemoryRig>);
+TEST_CASE_TEMPLATE_APPLY(protocol_errors_single, std::tuple<MemoryRig>);
+TEST_CASE_TEMPLATE_APPLY(protocol_error_burst, std::tuple<MemoryRig>);
+TEST_CASE_TEMPLATE_APPLY(ack_error, std::tuple<MemoryRig>);
+TEST_CASE_TEMPLATE_APPLY(error_warning, std::tuple<MemoryRig>);
+TEST_CASE_TEMPLATE_APPLY(immediate_classes, std::tuple<MemoryRig>);
+TEST_CASE_TEMPLATE_APPLY(babbling_node, std::tuple<MemoryRig>);
+TEST_CASE_TEMPLATE_APPLY(babbling_foreign, std::tuple<MemoryRig>);
 
 // A rig whose joint 0 "applies" a forged command after each step: the guard must catch it.
 class TamperingRig final : public MemoryRig {
@@ -90,6 +97,41 @@ TEST_CASE("GIVEN the allocation counter WHEN something allocates THEN it counts 
   void* p = ::operator new(16);  // a direct call: the compiler may not elide it
   ::operator delete(p);
   CHECK(allocationCounts().operator_new == 1);
+}
+
+}  // namespace wbc::test
+
+namespace wbc::test {
+
+TEST_CASE("GIVEN the kernel dropped frames of a bus's socket WHEN read THEN counted and the bus is degraded at once") {
+  Run<MemoryRig> run;
+  run.warmup();
+  run.rig().mutableEngine().onSocketDrops(3, 7);
+  run.step();
+  CHECK(run.bc(3).socket_drops == 7);
+  CHECK(run.engine().busDegradation(3) == drivers::BusDegradation::kSocketOverflow);
+  run.rig().mutableEngine().onSocketDrops(3, 7);  // the same cumulative count: nothing new
+  run.steps(kTestClearCycles);
+  CHECK(run.bc(3).socket_drops == 7);
+  CHECK(run.engine().busDegradation(3) == drivers::BusDegradation::kNone);
+  run.checkInvariants();
+}
+
+TEST_CASE("GIVEN fault-class settings out of range WHEN configured THEN kInvalidConfig") {
+  const char* names[4] = {"a", "b", "c", "d"};
+  const drivers::JointDriverConfig good = testDriverConfig(names);
+  drivers::JointBusEngine engine;
+  REQUIRE(engine.configure(good, NJ) == hal::HalStatus::kOk);
+  auto bad = [&](auto change) {
+    drivers::JointDriverConfig c = good;
+    change(c);
+    return engine.configure(c, NJ) == hal::HalStatus::kInvalidConfig;
+  };
+  CHECK(bad([](drivers::JointDriverConfig& c) { c.error_burst_threshold = 0; }));
+  CHECK(bad([](drivers::JointDriverConfig& c) { c.error_window_cycles = drivers::kMaxErrorWindowCycles + 1; }));
+  CHECK(bad([](drivers::JointDriverConfig& c) { c.degraded_clear_cycles = 0; }));
+  CHECK(bad([](drivers::JointDriverConfig& c) { c.babble_max_frames_per_cycle = 0; }));
+  CHECK(bad([](drivers::JointDriverConfig& c) { c.babble_clear_cycles = -1; }));
 }
 
 }  // namespace wbc::test

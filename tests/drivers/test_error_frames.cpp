@@ -64,6 +64,40 @@ TEST_CASE("GIVEN bus-off, restarted and the other classes WHEN decoded THEN each
   CHECK(e.rx_error_counter == 12);
 }
 
+TEST_CASE("GIVEN protocol-violation error frames WHEN decoded THEN bit, stuff, form, CRC and ACK errors are told apart") {
+  struct Case {
+    std::uint32_t cls;
+    std::uint8_t type, location;
+    bool bit, stuff, form, crc, ack;
+  } cases[] = {
+      {CAN_ERR_PROT, CAN_ERR_PROT_BIT, CAN_ERR_PROT_LOC_DATA, true, false, false, false, false},
+      {CAN_ERR_PROT, CAN_ERR_PROT_BIT0, CAN_ERR_PROT_LOC_ID28_21, true, false, false, false, false},
+      {CAN_ERR_PROT, CAN_ERR_PROT_BIT1 | CAN_ERR_PROT_TX, CAN_ERR_PROT_LOC_SOF, true, false, false, false, false},
+      {CAN_ERR_PROT, CAN_ERR_PROT_STUFF, CAN_ERR_PROT_LOC_DATA, false, true, false, false, false},
+      {CAN_ERR_PROT, CAN_ERR_PROT_FORM, CAN_ERR_PROT_LOC_EOF, false, false, true, false, false},
+      {CAN_ERR_PROT, CAN_ERR_PROT_UNSPEC, CAN_ERR_PROT_LOC_CRC_SEQ, false, false, false, true, false},
+      {CAN_ERR_PROT, CAN_ERR_PROT_FORM, CAN_ERR_PROT_LOC_CRC_DEL, false, false, true, true, false},
+      {CAN_ERR_PROT, CAN_ERR_PROT_UNSPEC, CAN_ERR_PROT_LOC_ACK, false, false, false, false, true},
+      {CAN_ERR_PROT, CAN_ERR_PROT_FORM, CAN_ERR_PROT_LOC_ACK_DEL, false, false, true, false, true},
+      {CAN_ERR_ACK, 0, 0, false, false, false, false, true},
+      {CAN_ERR_CRTL, CAN_ERR_PROT_BIT, 0, false, false, false, false, false},  // data[2] means nothing without CAN_ERR_PROT
+  };
+  for (const Case& c : cases) {
+    CAPTURE(c.type);
+    CAPTURE(c.location);
+    CanFrame f = err(c.cls);
+    f.data[2] = c.type;
+    f.data[3] = c.location;
+    BusErrorEvents e;
+    REQUIRE(wbc::drivers::decodeErrorFrame(f, e));
+    CHECK(e.bit_error == c.bit);
+    CHECK(e.stuff_error == c.stuff);
+    CHECK(e.form_error == c.form);
+    CHECK(e.crc_error == c.crc);
+    CHECK(e.ack_error == c.ack);
+  }
+}
+
 TEST_CASE("GIVEN frames that are not error frames WHEN decoded THEN refused, output untouched") {
   BusErrorEvents e;
   e.bus_off = true;

@@ -31,6 +31,13 @@ TEST_CASE_TEMPLATE_APPLY(bus_off_kernel_restart, std::tuple<VcanRig>);
 TEST_CASE_TEMPLATE_APPLY(bus_off_budget, std::tuple<VcanRig>);
 TEST_CASE_TEMPLATE_APPLY(recovery_timeout, std::tuple<VcanRig>);
 TEST_CASE_TEMPLATE_APPLY(sanitize, std::tuple<VcanRig>);
+TEST_CASE_TEMPLATE_APPLY(protocol_errors_single, std::tuple<VcanRig>);
+TEST_CASE_TEMPLATE_APPLY(protocol_error_burst, std::tuple<VcanRig>);
+TEST_CASE_TEMPLATE_APPLY(ack_error, std::tuple<VcanRig>);
+TEST_CASE_TEMPLATE_APPLY(error_warning, std::tuple<VcanRig>);
+TEST_CASE_TEMPLATE_APPLY(immediate_classes, std::tuple<VcanRig>);
+TEST_CASE_TEMPLATE_APPLY(babbling_node, std::tuple<VcanRig>);
+TEST_CASE_TEMPLATE_APPLY(babbling_foreign, std::tuple<VcanRig>);
 
 TEST_CASE("GIVEN the driver on vcan WHEN a bus-off restart is requested THEN netlink refuses it on vcan and recovery proceeds anyway") {
   Run<VcanRig> run;

@@ -45,7 +45,19 @@ struct JointDriverConfig {
   int max_bus_off_events = 3;           ///< per activation and bus; one more fails the bus
   int recovery_timeout_cycles = 500;    ///< after a restart: no valid frame for this long fails the bus
   int reenable_cycles = 20;             ///< how long clear-latch requests are sent after a re-enable
+  // Bus fault classes (docs/drivers.md, "Bus fault classes"): a degraded bus keeps running but
+  // gets no hold budget, so any missing frame on it is stale, and safe mode, at once.
+  int error_burst_threshold = 5;   ///< protocol errors (bit, stuff, form, CRC, other) within the window -> degraded; 1..1000
+  int error_window_cycles = 10;    ///< the burst window, cycles; 1..kMaxErrorWindowCycles
+  int degraded_clear_cycles = 100; ///< error-free cycles that end a degradation; 1..1000000
+  /// Babbling node: more frames than this on one node's identifier within one cycle (the
+  /// protocol allows 1: one answer per command; the default tolerates a late answer and a
+  /// duplicate on top), or on the bus's unknown identifiers. 1..255.
+  int babble_max_frames_per_cycle = 3;
+  int babble_clear_cycles = 100;   ///< cycles within the rate that clear a babbling node; 1..1000000
 };
+
+inline constexpr int kMaxErrorWindowCycles = 64;
 
 /// Counters per joint. They only ever grow (across activations too).
 struct JointCounters {
@@ -63,17 +75,42 @@ struct JointCounters {
   std::uint64_t stale_cycles = 0;
   std::uint64_t missing_cycles = 0;
   std::uint64_t node_fault_events = 0;  ///< transitions into a node-reported fault
+  std::uint64_t babbling_events = 0;    ///< transitions into babbling (too many frames per cycle)
+  std::uint64_t babbling_cycles = 0;    ///< cycles reported kFault / kDriverBabbling
 };
 
+/// Fault codes the driver itself reports in JointReading::fault_code (with kFault). Above the
+/// wire's 8-bit range (joint_protocol.hpp, proto::fault), so they never mix with a node's codes.
+namespace driver_fault {
+inline constexpr std::uint16_t kBabbling = 0x101;  ///< the node sends more frames per cycle than the protocol allows
+}  // namespace driver_fault
+
+/// The controller's error state as its error frames report it, plus the driver's restart steps.
 enum class BusState : std::uint8_t {
   kActive = 0,
   kErrorPassive = 1,  ///< degraded: still used, but no value is held on this bus
   kBusOff = 2,        ///< no traffic; joints stale; safe mode; restart after the holdoff
   kRecovering = 3,    ///< restart requested: commands go out, waiting for a valid frame
   kFailed = 4,        ///< restart budget used up or recovery timed out: the driver must be reset
+  kErrorWarning = 5,  ///< an error counter reached 96: hold budget cut to 1 cycle
 };
 
 const char* describe(BusState s);
+
+/// Why the driver degraded a bus (its own assessment, next to the controller's BusState).
+enum class BusDegradation : std::uint8_t {
+  kNone = 0,
+  kErrorBurst = 1,          ///< error_burst_threshold protocol errors within error_window_cycles
+  kNoAck = 2,               ///< a frame we sent was not acknowledged (nodes unpowered, cable cut)
+  kTransceiver = 3,         ///< the transceiver reports a wiring fault
+  kTxTimeout = 4,           ///< the controller could not send within its timeout
+  kControllerOverflow = 5,  ///< frames lost in the CAN controller's buffers
+  kSocketOverflow = 6,      ///< frames dropped by the kernel's socket receive queue
+  kBabblingNode = 7,        ///< a node over its frame rate
+  kBabblingForeign = 8,     ///< unknown identifiers over the rate (a foreign node or cross-wiring)
+};
+
+const char* describe(BusDegradation d);
 
 /// Counters per bus. They only ever grow.
 struct BusCounters {
@@ -89,6 +126,20 @@ struct BusCounters {
   std::uint64_t restarted = 0;          ///< CAN_ERR_RESTARTED seen
   std::uint64_t restarts_requested = 0;
   std::uint64_t protocol_errors = 0;    ///< protocol violations, no-ack, tx timeouts, overflows, ...
+  std::uint64_t bit_errors = 0;
+  std::uint64_t stuff_errors = 0;
+  std::uint64_t form_errors = 0;
+  std::uint64_t crc_errors = 0;         ///< protocol errors located in the CRC field
+  std::uint64_t ack_errors = 0;         ///< no ACK, or an error in the ACK slot or delimiter
+  std::uint64_t tx_timeouts = 0;
+  std::uint64_t transceiver_errors = 0;
+  std::uint64_t controller_overflows = 0;
+  std::uint64_t lost_arbitration = 0;   ///< normal CAN behaviour; counted only
+  std::uint64_t error_bursts = 0;       ///< windows that reached error_burst_threshold
+  std::uint64_t degraded_events = 0;    ///< transitions into degraded
+  std::uint64_t degraded_cycles = 0;
+  std::uint64_t babbling_events = 0;    ///< a node of this bus started babbling
+  std::uint64_t babbling_foreign_events = 0;  ///< unknown identifiers over the rate
   std::uint64_t commands_sanitized = 0; ///< slots whose non-finite command was replaced by damping
   std::uint64_t torque_clamped = 0;     ///< slots clamped to the torque or damping limit
   std::uint64_t safe_mode_commands = 0; ///< command frames sent in safe mode
@@ -149,6 +200,13 @@ class JointBusEngine {
   const JointCounters& jointCounters(int joint) const { return joints_[static_cast<std::size_t>(joint)].counters; }
   const BusCounters& busCounters(int bus) const { return buses_[static_cast<std::size_t>(bus)].counters; }
   BusState busState(int bus) const { return buses_[static_cast<std::size_t>(bus)].state; }
+  /// The bus is degraded (no hold budget) and why; kNone when not.
+  BusDegradation busDegradation(int bus) const {
+    const BusRuntime& b = buses_[static_cast<std::size_t>(bus)];
+    return b.degraded_cycles_left > 0 ? b.degradation : BusDegradation::kNone;
+  }
+  /// The joint's node is currently treated as babbling (reported kFault / kBabbling).
+  bool babbling(int joint) const { return joints_[static_cast<std::size_t>(joint)].babble_cycles_left > 0; }
   /// Counter of the last command frame sent on bus.
   std::uint8_t lastCommandCounter(int bus) const { return buses_[static_cast<std::size_t>(bus)].last_sent_counter; }
   std::uint64_t cycle() const { return cycle_; }
@@ -167,6 +225,8 @@ class JointBusEngine {
     std::uint32_t cycles_since_fresh = 0;
     int bus = 0;
     int node = 0;
+    std::uint32_t frames_this_cycle = 0;   ///< frames on the node's identifier since the last finishRead
+    std::uint32_t babble_cycles_left = 0;  ///< > 0: babbling; counts down in cycles within the rate
     JointCounters counters;
   };
   struct BusRuntime {
@@ -179,10 +239,20 @@ class JointBusEngine {
     bool valid_since_restart = false;
     bool restart_request = false;
     std::uint32_t socket_drops_seen = 0;
+    // Fault classes: this cycle's events, the burst window, the degradation.
+    std::uint32_t protocol_errors_this_cycle = 0;
+    std::uint32_t unknown_this_cycle = 0;
+    BusDegradation pending_degradation = BusDegradation::kNone;  ///< an immediate class seen this cycle
+    std::array<std::uint16_t, kMaxErrorWindowCycles> window{};  ///< protocol errors per cycle, ring
+    int window_next = 0;
+    std::uint32_t degraded_cycles_left = 0;
+    BusDegradation degradation = BusDegradation::kNone;
     BusCounters counters;
   };
 
   void onErrorFrame(BusRuntime& bus, const BusErrorEvents& e);
+  void degrade(BusRuntime& bus, BusDegradation why);
+  void closeBusFaultWindow(BusRuntime& bus);
   void setBusState(BusRuntime& bus, BusState s);
   void onStateFrame(int bus, const CanFrame& frame, std::uint64_t rx_stamp_ns);
 

@@ -5,7 +5,8 @@
 ///                      own watchdog (3 control ticks without a valid command latch it into
 ///                      damping with a torque cap until a command slot asks to clear the latch)
 ///   FaultInjector      deterministic faults on the emulated wire, per joint or per bus:
-///                      drop, delay, duplicate, reorder, corrupt, masquerade, drive fault
+///                      drop, delay, duplicate, reorder, corrupt, masquerade, drive fault,
+///                      babble
 ///   EmulatorBus        the nodes of one bus: checks command frames end to end (CRC, alive
 ///                      counter, age) and answers each valid one with one state frame per node
 ///   JointEmulator      EmulatorBus instances on SocketCAN: lockstep (service()) or free-running
@@ -122,6 +123,7 @@ enum class FaultKind : std::uint8_t {
   kCorrupt = 4,     ///< bit param of the payload flipped (CRC left as it was)
   kMasquerade = 5,  ///< also sent on the identifier of node param (insertion, wrong source)
   kDriveFault = 6,  ///< the node reports drive fault code param
+  kBabble = 7,      ///< a babbling node: each state frame is sent 1 + param times (param 0..30)
 };
 enum class FaultTarget : std::uint8_t { kState = 0, kCommand = 1 };
 
@@ -170,7 +172,7 @@ class FaultInjector {
   std::array<Held, kMaxHeld> held_{};
   int num_held_ = 0;
   std::uint64_t held_overflows_ = 0;
-  std::array<std::uint64_t, 7> injected_{};
+  std::array<std::uint64_t, 8> injected_{};
 };
 
 /// Per-bus counters of the emulator (they only grow).
