@@ -178,6 +178,7 @@ void SimbodyRobot::build(const urdf::ModelInterface& urdf, const SimbodyRobotCon
                               "' is not below the base link '" + config.base_link + "'");
   if (link_body_.size() != urdf.links_.size())
     throw SimbodyRobotError(where + "some links are not connected to the base link '" + config.base_link + "'");
+  num_robot_bodies_ = matter_.getNumBodies();
 }
 
 void SimbodyRobot::finalize() {
@@ -186,9 +187,11 @@ void SimbodyRobot::finalize() {
   if (matter_.getUseEulerAngles(state_))
     throw SimbodyRobotError("SimbodyRobot: Euler-angle mode is not supported (the base q must be a quaternion)");
   system_.realizeModel(state_);
-  if (matter_.getNumMobilities() != nv())
-    throw SimbodyRobotError("SimbodyRobot: Simbody has " + std::to_string(matter_.getNumMobilities()) +
-                            " mobilities, expected " + std::to_string(nv()));
+  int robot_mobilities = 0;
+  for (MobilizedBodyIndex b(1); b < num_robot_bodies_; ++b) robot_mobilities += matter_.getMobilizedBody(b).getNumU(state_);
+  if (robot_mobilities != nv())
+    throw SimbodyRobotError("SimbodyRobot: the robot has " + std::to_string(robot_mobilities) +
+                            " Simbody mobilities, expected " + std::to_string(nv()));
   if (base_.getNumQ(state_) != 7 || base_.getNumU(state_) != 6)
     throw SimbodyRobotError("SimbodyRobot: unexpected Free mobilizer q/u sizes");
   const int base_u = base_.getFirstUIndex(state_);
@@ -203,7 +206,7 @@ void SimbodyRobot::finalize() {
     core_to_u_[static_cast<std::size_t>(6 + k)] = b.getFirstUIndex(state_);
     joint_q_[static_cast<std::size_t>(k)] = b.getFirstQIndex(state_);
   }
-  // The mapping must be a permutation of 0..nu-1.
+  // The mapping must be a permutation of 0..nv-1 (extra bodies come after the robot's).
   std::set<int> seen(core_to_u_.begin(), core_to_u_.end());
   if (static_cast<int>(seen.size()) != nv() || *seen.begin() != 0 || *seen.rbegin() != nv() - 1)
     throw SimbodyRobotError("SimbodyRobot: the core-to-Simbody velocity map is not a permutation");
@@ -250,20 +253,24 @@ int SimbodyRobot::simbodyQIndexOfJoint(int k) const {
 SimTK::Vector SimbodyRobot::toSimbodyU(const Eigen::VectorXd& core) const {
   requireFinalized("toSimbodyU");
   if (core.size() != nv()) throw SimbodyRobotError("SimbodyRobot::toSimbodyU: wrong size");
-  SimTK::Vector u(nv());
+  SimTK::Vector u(matter_.getNumMobilities(), 0.0);
   for (int i = 0; i < nv(); ++i) u[core_to_u_[static_cast<std::size_t>(i)]] = core[i];
   return u;
 }
 
 Eigen::VectorXd SimbodyRobot::toCoreOrder(const SimTK::Vector& u_like) const {
   requireFinalized("toCoreOrder");
-  if (u_like.size() != nv()) throw SimbodyRobotError("SimbodyRobot::toCoreOrder: wrong size");
+  if (u_like.size() != matter_.getNumMobilities()) throw SimbodyRobotError("SimbodyRobot::toCoreOrder: wrong size");
   Eigen::VectorXd out(nv());
   for (int i = 0; i < nv(); ++i) out[i] = u_like[core_to_u_[static_cast<std::size_t>(i)]];
   return out;
 }
 
-double SimbodyRobot::totalMass() const { return matter_.calcSystemMass(state()); }
+double SimbodyRobot::totalMass() const {
+  double mass = 0.0;
+  for (MobilizedBodyIndex b(1); b < num_robot_bodies_; ++b) mass += matter_.getMobilizedBody(b).getBodyMass(state());
+  return mass;
+}
 
 SimbodyFrame SimbodyRobot::frame(const std::string& link) const {
   const auto it = link_body_.find(link);
@@ -360,19 +367,41 @@ SimbodyRobot::Vector6d SimbodyRobot::frameBiasAcceleration(const std::string& li
   return out;
 }
 
-Eigen::Vector3d SimbodyRobot::centerOfMass() const {
-  return toEigen(matter_.calcSystemMassCenterLocationInGround(state()));
+Eigen::Vector3d SimbodyRobot::centerOfMass() const { return centerOfMass(state()); }
+
+Eigen::Vector3d SimbodyRobot::centerOfMassVelocity() const { return centerOfMassVelocity(state()); }
+
+// The mass-weighted mean over the robot's bodies of a quantity of each body's mass centre, in
+// the order Simbody's whole-system calcSystemMassCenter*InGround sum (so the numbers are
+// identical when the system is the robot alone).
+template <class OfMassCenter>
+Eigen::Vector3d SimbodyRobot::massWeightedMean(const SimTK::State& s, OfMassCenter of_mass_center) const {
+  double mass = 0.0;
+  SimTK::Vec3 sum(0.0);
+  for (MobilizedBodyIndex b(1); b < num_robot_bodies_; ++b) {
+    const MobilizedBody& body = matter_.getMobilizedBody(b);
+    const SimTK::MassProperties& mp = body.getBodyMassProperties(s);
+    mass += mp.getMass();
+    sum += mp.getMass() * of_mass_center(body, mp.getMassCenter());
+  }
+  if (mass != 0.0) sum /= mass;
+  return toEigen(sum);
 }
 
-Eigen::Vector3d SimbodyRobot::centerOfMassVelocity() const {
-  return toEigen(matter_.calcSystemMassCenterVelocityInGround(state()));
+Eigen::Vector3d SimbodyRobot::centerOfMass(const SimTK::State& s) const {
+  return massWeightedMean(s, [&](const MobilizedBody& body, const SimTK::Vec3& c_B) { return body.getBodyTransform(s) * c_B; });
+}
+
+Eigen::Vector3d SimbodyRobot::centerOfMassVelocity(const SimTK::State& s) const {
+  return massWeightedMean(
+      s, [&](const MobilizedBody& body, const SimTK::Vec3& c_B) { return body.findStationVelocityInGround(s, c_B); });
 }
 
 Eigen::MatrixXd SimbodyRobot::comJacobian() const {
   SimTK::Array_<MobilizedBodyIndex> bodies;
   SimTK::Array_<SimTK::Vec3> stations;
   std::vector<double> masses;
-  for (MobilizedBodyIndex b(1); b < matter_.getNumBodies(); ++b) {
+  for (MobilizedBodyIndex b(1); b < num_robot_bodies_; ++b) {
     const MobilizedBody& mb = matter_.getMobilizedBody(b);
     const double m = mb.getBodyMass(state());
     if (m <= 0.0) continue;
@@ -397,7 +426,7 @@ Eigen::Vector3d SimbodyRobot::comBiasAcceleration() const {
   SimTK::Array_<MobilizedBodyIndex> bodies;
   SimTK::Array_<SimTK::Vec3> stations;
   std::vector<double> masses;
-  for (MobilizedBodyIndex b(1); b < matter_.getNumBodies(); ++b) {
+  for (MobilizedBodyIndex b(1); b < num_robot_bodies_; ++b) {
     const MobilizedBody& mb = matter_.getMobilizedBody(b);
     const double m = mb.getBodyMass(state());
     if (m <= 0.0) continue;

@@ -46,6 +46,15 @@
 ///
 /// All accessors below return the CORE's conventions: twists/Jacobian rows (linear; angular)
 /// in W, columns in core velocity order, joints in config.joint_names order.
+///
+/// ---- Extra bodies (a simulator's objects) ---------------------------------------------------
+///  A simulator may add its own MobilizedBodies (e.g. a held object on a Free mobilizer) to
+///  matter() between construction (config.finalize = false) and finalize(). They come after
+///  the robot's bodies, so their u follow the robot's nv() mobilities (u >= nv()). Every
+///  quantity below is the ROBOT's: mass, CoM and its Jacobian sum over the robot's bodies only;
+///  toCoreOrder() takes a Simbody u-order vector of the whole system and returns the robot's
+///  part, toSimbodyU() puts zeros on the extra mobilities; the mass matrix, Jacobians and bias
+///  forces are the robot's rows and columns (the tree has no coupling to a separate Free body).
 #include <Simbody.h>
 
 #include <Eigen/Core>
@@ -137,7 +146,13 @@ class SimbodyRobot {
 
   // ---- sizes and the core <-> Simbody mapping (needs finalize()) -------------------------
   int numJoints() const { return static_cast<int>(joint_names_.size()); }
-  int nv() const { return 6 + numJoints(); }  ///< == Simbody nu
+  int nv() const { return 6 + numJoints(); }  ///< the robot's mobilities (== Simbody nu without extra bodies)
+  /// Bodies of the robot, Ground included: MobilizedBodyIndex 0 .. numRobotBodies() - 1. Bodies
+  /// with a larger index were added by the user (see "Extra bodies" above).
+  int numRobotBodies() const { return num_robot_bodies_; }
+  bool isRobotBody(SimTK::MobilizedBodyIndex body) const {
+    return body.isValid() && static_cast<int>(body) > 0 && static_cast<int>(body) < num_robot_bodies_;
+  }  ///< a body of the robot: neither Ground nor an extra body
   const std::vector<std::string>& jointNames() const { return joint_names_; }
   SimTK::MobilizedBodyIndex baseBody() const { return base_.getMobilizedBodyIndex(); }
   /// Body moved by core joint k (its Pin).
@@ -146,11 +161,13 @@ class SimbodyRobot {
   int simbodyUIndex(int core_index) const;
   /// Simbody q index of core joint k.
   int simbodyQIndexOfJoint(int k) const;
-  /// P v_core: a core-order velocity-like vector to Simbody u order.
+  /// P v_core: a core-order velocity-like vector to Simbody u order (size: the system's nu,
+  /// zero on extra bodies' mobilities).
   SimTK::Vector toSimbodyU(const Eigen::VectorXd& core) const;
-  /// P^T u_like: Simbody u-order vector (speeds, accelerations, generalised forces) to core order.
+  /// P^T u_like: Simbody u-order vector (speeds, accelerations, generalised forces) of the whole
+  /// system (size nu) to core order (size nv(): the robot's entries).
   Eigen::VectorXd toCoreOrder(const SimTK::Vector& u_like) const;
-  double totalMass() const;
+  double totalMass() const;  ///< the robot's bodies only, kg
 
   // ---- frames: any URDF link is a frame ---------------------------------------------------
   bool hasLink(const std::string& link) const { return link_body_.count(link) != 0; }
@@ -189,8 +206,12 @@ class SimbodyRobot {
   Eigen::MatrixXd frameJacobian(const std::string& link) const;
   /// Jdot * v of the frame Jacobian (linear; angular): the frame-origin acceleration at vdot = 0.
   Vector6d frameBiasAcceleration(const std::string& link) const;
+  /// The robot's CoM in W (robot bodies only), and its velocity; of state(), or of any state of
+  /// this system realized to Position (Velocity for the velocity).
   Eigen::Vector3d centerOfMass() const;
   Eigen::Vector3d centerOfMassVelocity() const;
+  Eigen::Vector3d centerOfMass(const SimTK::State& s) const;
+  Eigen::Vector3d centerOfMassVelocity(const SimTK::State& s) const;
   /// 3 x nv, the mass-weighted sum of the body mass-centre station Jacobians.
   Eigen::MatrixXd comJacobian() const;
   /// Jdot_com * v.
@@ -207,6 +228,8 @@ class SimbodyRobot {
   void build(const urdf::ModelInterface& urdf, const SimbodyRobotConfig& config);
   void requireFinalized(const char* what) const;
   void checkJointCount(int nj) const;
+  template <class OfMassCenter>
+  Eigen::Vector3d massWeightedMean(const SimTK::State& s, OfMassCenter of_mass_center) const;
 
   SimTK::MultibodySystem system_;
   SimTK::SimbodyMatterSubsystem matter_;
@@ -222,6 +245,7 @@ class SimbodyRobot {
   std::vector<std::string> body_link_;                   // MobilizedBodyIndex -> link name ("" for Ground)
   std::vector<int> core_to_u_;                           // core velocity index -> Simbody u index
   std::vector<int> joint_q_;                             // core joint k -> Simbody q index
+  int num_robot_bodies_ = 1;                             // Ground + the URDF's links
 };
 
 }  // namespace wbc::sim
