@@ -9,6 +9,8 @@
 #include <urdf_model/model.h>
 #include <vector>
 
+#include "compliant_contact.hpp"
+#include "held_objects.hpp"
 #include "simbody_robot.hpp"
 #include "urdf_loader.hpp"
 #include "wbc/robots/toro_like.hpp"
@@ -34,21 +36,11 @@ Eigen::Matrix3d toEigen(const SimTK::Rotation& R) {
   return out;
 }
 
-/// The contact points of one sole and the ground-side state of their friction springs.
-struct SoleContact {
-  MobilizedBodyIndex body;              // the sole frame's (welded, massless) body
-  std::vector<Vec3> station;            // contact points in the sole frame
-  std::vector<SimTK::Vec2> anchor;      // ground anchor (x, y) of each point's stick spring
-  std::vector<unsigned char> sliding;   // the anchor was dragged at the last update
-};
-
 /// Everything the force element reads besides the Simbody State. Changed only between
 /// control periods (then the integrator is told, see SimbodyPlant::step()).
 struct ForceParams {
-  // contact, per point
-  double k_n = 0.0, c = 0.0, k_t = 0.0, d_t = 0.0;
-  double mu_s = 0.0, mu_d = 0.0, mu_v = 0.0;
-  std::array<SoleContact, 2> soles;
+  // foot contact: each sole's points against the ground plane (compliant_contact.hpp)
+  std::array<contact::PointSet, 2> soles;
   // joints
   std::array<int, kNJ> u_index{};
   std::array<wbc::JointMode, kNJ> mode{};
@@ -61,47 +53,6 @@ struct ForceParams {
   MobilizedBodyIndex pelvis;
   Vec3 push_force_G{0.0}, push_offset_B{0.0};
 };
-
-/// One contact point: where it is, how fast, and the force the ground puts on it.
-struct PointContact {
-  Vec3 p_G, v_G, f_G;  // position, velocity, force (all in Ground)
-  double fn = 0.0;
-  bool touching = false;  // below z = 0
-  bool at_limit = false;  // friction saturated (slipping)
-};
-
-PointContact contactAt(const ForceParams& P, const SoleContact& sole, const MobilizedBody& body,
-                       const SimTK::State& s, std::size_t i) {
-  PointContact c;
-  const SimTK::Transform& X_GB = body.getBodyTransform(s);
-  const Vec3 r_G = X_GB.R() * sole.station[i];
-  c.p_G = X_GB.p() + r_G;
-  const SimTK::SpatialVec& V = body.getBodyVelocity(s);
-  c.v_G = V[1] + V[0] % r_G;
-  c.f_G = Vec3(0.0);
-  const double depth = -c.p_G[2];
-  if (depth <= 0.0) return c;
-  c.touching = true;
-  // Hunt-Crossley: f_n = k delta^1.5 (1 + 1.5 c delta_dot), never pulling.
-  const double depth_rate = -c.v_G[2];
-  c.fn = std::max(0.0, P.k_n * depth * std::sqrt(depth) * (1.0 + 1.5 * P.c * depth_rate));
-  // Stick spring to the anchor plus damping, limited by Coulomb (+ viscous) friction.
-  const double ex = c.p_G[0] - sole.anchor[i][0], ey = c.p_G[1] - sole.anchor[i][1];
-  double fx = -P.k_t * ex - P.d_t * c.v_G[0];
-  double fy = -P.k_t * ey - P.d_t * c.v_G[1];
-  const double vt = std::hypot(c.v_G[0], c.v_G[1]);
-  const double mu = (sole.sliding[i] ? P.mu_d : P.mu_s) + P.mu_v * vt;
-  const double limit = mu * c.fn;
-  const double ft = std::hypot(fx, fy);
-  if (ft > limit) {
-    const double scale = ft > 0.0 ? limit / ft : 0.0;
-    fx *= scale;
-    fy *= scale;
-    c.at_limit = true;
-  }
-  c.f_G = Vec3(fx, fy, c.fn);
-  return c;
-}
 
 double jointTorque(const ForceParams& P, int k, double qdot) {
   const auto kk = static_cast<std::size_t>(k);
@@ -136,17 +87,7 @@ class PlantForceElement final : public SimTK::Force::Custom::Implementation {
       const int ui = P.u_index[static_cast<std::size_t>(k)];
       mobility_forces[ui] += jointTorque(P, k, u[ui]);
     }
-    for (const SoleContact& sole : P.soles) {
-      const MobilizedBody& body = matter_.getMobilizedBody(sole.body);
-      const Vec3& origin = body.getBodyOriginLocation(s);
-      SimTK::SpatialVec& F = body_forces[sole.body];
-      for (std::size_t i = 0; i < sole.station.size(); ++i) {
-        const PointContact c = contactAt(P, sole, body, s, i);
-        if (!c.touching) continue;
-        F[0] += (c.p_G - origin) % c.f_G;
-        F[1] += c.f_G;
-      }
-    }
+    for (const contact::PointSet& sole : P.soles) contact::applyForces(matter_, sole, s, body_forces);
     if (P.push_force_G.normSqr() > 0.0) {
       const MobilizedBody& pelvis = matter_.getMobilizedBody(P.pelvis);
       pelvis.applyForceToBodyPoint(s, P.push_offset_B, P.push_force_G, body_forces);
@@ -156,19 +97,8 @@ class PlantForceElement final : public SimTK::Force::Custom::Implementation {
   /// Elastic energy stored in the contact springs (normal Hertz part and the tangential
   /// stick springs); the drives, the push and the dampers store none.
   SimTK::Real calcPotentialEnergy(const SimTK::State& s) const override {
-    const ForceParams& P = *p_;
     double e = 0.0;
-    for (const SoleContact& sole : P.soles) {
-      const MobilizedBody& body = matter_.getMobilizedBody(sole.body);
-      for (std::size_t i = 0; i < sole.station.size(); ++i) {
-        const Vec3 p = body.findStationLocationInGround(s, sole.station[i]);
-        const double depth = -p[2];
-        if (depth <= 0.0) continue;
-        e += P.k_n * std::pow(depth, 2.5) / 2.5;
-        const double ex = p[0] - sole.anchor[i][0], ey = p[1] - sole.anchor[i][1];
-        e += 0.5 * P.k_t * (ex * ex + ey * ey);
-      }
-    }
+    for (const contact::PointSet& sole : p_->soles) e += contact::potentialEnergy(matter_, sole, s);
     return e;
   }
 
@@ -211,6 +141,7 @@ void validate(const PlantConfig& c) {
   for (double s : sigmas) require(finiteNonNegative(s), "noise sigmas must be finite and >= 0");
   require(c.sensor_latency_cycles >= 0 && c.sensor_latency_cycles <= 1000, "sensor_latency_cycles must be in [0, 1000]");
   require(finiteNonNegative(c.damping_mode_torque_cap_Nm), "damping_mode_torque_cap_Nm must be >= 0");
+  validateObjectConfig(c);
 }
 
 SimTK::Integrator* makeIntegrator(PlantIntegrator which, const SimTK::MultibodySystem& system) {
@@ -230,6 +161,7 @@ SimTK::Integrator* makeIntegrator(PlantIntegrator which, const SimTK::MultibodyS
 struct SimbodyPlant::Impl {
   PlantConfig cfg;
   std::unique_ptr<SimbodyRobot> robot;
+  std::unique_ptr<HeldObjects> objects;  // the bar, the box, the table (held_objects.hpp)
   ForceParams params;
   std::unique_ptr<SimTK::Integrator> integ;
   JointVector limits = JointVector::Zero();
@@ -257,49 +189,18 @@ struct SimbodyPlant::Impl {
 
   /// Ground wrench on a sole at time of s: force and moment about the sole origin (W).
   void soleWrench(const SimTK::State& s, int side, Vec3& force, Vec3& moment, bool& touching, int& slipping) const {
-    const SoleContact& sole = params.soles[static_cast<std::size_t>(side)];
-    const MobilizedBody& body = matter().getMobilizedBody(sole.body);
-    const Vec3& origin = body.getBodyOriginLocation(s);
-    force = Vec3(0.0);
-    moment = Vec3(0.0);
-    touching = false;
-    slipping = 0;
-    for (std::size_t i = 0; i < sole.station.size(); ++i) {
-      const PointContact c = contactAt(params, sole, body, s, i);
-      if (!c.touching) continue;
-      touching = true;
-      if (c.at_limit && c.fn > 0.0) ++slipping;
-      force += c.f_G;
-      moment += (c.p_G - origin) % c.f_G;
-    }
+    const contact::PointSet& sole = params.soles[static_cast<std::size_t>(side)];
+    const Vec3& origin = matter().getMobilizedBody(sole.body).getBodyOriginLocation(s);
+    const contact::SetWrench w = contact::wrenchOn(matter(), sole, s, origin);
+    force = w.force_G;
+    moment = w.moment_G;
+    touching = w.touching > 0;
+    slipping = w.slipping;
   }
 
-  /// Elasto-plastic friction update between control periods: a point out of contact
-  /// re-anchors under itself; a point whose stick spring exceeds the Coulomb limit drags its
-  /// anchor so that the spring sits at the dynamic limit (it slips); otherwise it sticks.
+  /// Elasto-plastic friction update between control periods (contact::updateAnchors).
   void updateAnchors(const SimTK::State& s) {
-    for (SoleContact& sole : params.soles) {
-      const MobilizedBody& body = matter().getMobilizedBody(sole.body);
-      for (std::size_t i = 0; i < sole.station.size(); ++i) {
-        const PointContact c = contactAt(params, sole, body, s, i);
-        if (!c.touching || c.fn <= 0.0) {
-          sole.anchor[i] = SimTK::Vec2(c.p_G[0], c.p_G[1]);
-          sole.sliding[i] = 0;
-          continue;
-        }
-        const double ex = c.p_G[0] - sole.anchor[i][0], ey = c.p_G[1] - sole.anchor[i][1];
-        const double e = std::hypot(ex, ey);
-        const double vt = std::hypot(c.v_G[0], c.v_G[1]);
-        const double mu = (sole.sliding[i] ? params.mu_d : params.mu_s) + params.mu_v * vt;
-        if (params.k_t * e > mu * c.fn) {
-          const double stretch = (params.mu_d + params.mu_v * vt) * c.fn / params.k_t;
-          sole.anchor[i] = SimTK::Vec2(c.p_G[0] - ex / e * stretch, c.p_G[1] - ey / e * stretch);
-          sole.sliding[i] = 1;
-        } else {
-          sole.sliding[i] = 0;
-        }
-      }
-    }
+    for (contact::PointSet& sole : params.soles) contact::updateAnchors(matter(), sole, s);
   }
 
   /// What the sensors see at the state's time, noise included.
@@ -401,6 +302,7 @@ SimbodyPlant::SimbodyPlant(const PlantConfig& config) : impl_(std::make_unique<I
     for (const char* frame : {"l_sole", "r_sole", "imu", "l_foot_ft", "r_foot_ft"})
       require(m.robot->hasLink(frame), std::string("URDF has no frame (link) '") + frame + "'");
     SimTK::Force::Custom(m.robot->forces(), new PlantForceElement(m.robot->matter(), &m.params));
+    m.objects = std::make_unique<HeldObjects>(config, *m.robot);  // bodies after the robot's
     m.robot->finalize();
   } catch (const SimbodyRobotError& e) {
     throw std::invalid_argument(std::string("SimbodyPlant: cannot build the Simbody model: ") + e.what());
@@ -409,23 +311,21 @@ SimbodyPlant::SimbodyPlant(const PlantConfig& config) : impl_(std::make_unique<I
   m.mass = robot.totalMass();
 
   ForceParams& P = m.params;
-  const double n_points = static_cast<double>(config.contact_points_x * config.contact_points_y);
-  P.k_n = config.contact_stiffness / n_points;
-  P.c = config.contact_dissipation;
-  P.k_t = config.contact_tangential_stiffness / n_points;
-  P.d_t = config.contact_tangential_damping / n_points;
-  P.mu_s = config.friction_static;
-  P.mu_d = config.friction_dynamic;
-  P.mu_v = config.friction_viscous;
+  const contact::Law sole_law = contact::patchLaw(
+      config.contact_stiffness, config.contact_dissipation, config.contact_tangential_stiffness,
+      config.contact_tangential_damping, config.friction_static, config.friction_dynamic, config.friction_viscous,
+      config.contact_points_x * config.contact_points_y);
   P.damping_cap = config.damping_mode_torque_cap_Nm;
   P.limit = m.limits;
   P.pelvis = robot.baseBody();
   const char* sole_names[2] = {"l_sole", "r_sole"};
   const char* ft_names[2] = {"l_foot_ft", "r_foot_ft"};
   for (int side = 0; side < 2; ++side) {
-    SoleContact& sole = P.soles[static_cast<std::size_t>(side)];
+    contact::PointSet& sole = P.soles[static_cast<std::size_t>(side)];
     const SimbodyFrame f = robot.frame(sole_names[side]);
     sole.body = f.body;
+    sole.plane.body = SimTK::GroundIndex;  // the ground z = 0, unbounded
+    sole.law = sole_law;
     for (int ix = 0; ix < config.contact_points_x; ++ix)
       for (int iy = 0; iy < config.contact_points_y; ++iy) {
         const double x = config.sole_length_m * (static_cast<double>(ix) / (config.contact_points_x - 1) - 0.5);
@@ -441,7 +341,8 @@ SimbodyPlant::SimbodyPlant(const PlantConfig& config) : impl_(std::make_unique<I
     P.u_index[static_cast<std::size_t>(k)] = robot.simbodyUIndex(6 + k);
     m.q_index[static_cast<std::size_t>(k)] = robot.simbodyQIndexOfJoint(k);
   }
-  m.penetration = std::pow(0.5 * m.mass * kGravity / config.contact_stiffness, 2.0 / 3.0);
+  const double carried_kg = m.mass + m.objects->heldMassAtStart();
+  m.penetration = std::pow(0.5 * carried_kg * kGravity / config.contact_stiffness, 2.0 / 3.0);
 
   m.integ.reset(makeIntegrator(config.integrator, robot.system()));
   m.integ->setAccuracy(config.integrator_accuracy);
@@ -449,8 +350,9 @@ SimbodyPlant::SimbodyPlant(const PlantConfig& config) : impl_(std::make_unique<I
   m.integ->setAllowInterpolation(false);  // stop exactly at each control period
   m.history.resize(static_cast<std::size_t>(config.sensor_latency_cycles) + 1);
 
-  // A standing default: q = 0 puts both soles flat.
-  reset(JointVector::Zero());
+  // A standing default: q = 0 puts both soles flat; with a bar, barHoldPosture(), whose TCPs
+  // fit the default bar (at q = 0 they are 0.70 m apart).
+  reset(config.bar.enabled ? barHoldPosture() : JointVector::Zero());
 }
 
 SimbodyPlant::~SimbodyPlant() = default;
@@ -476,15 +378,9 @@ void SimbodyPlant::reset(const JointVector& q_rad) {
   const Eigen::Vector3d base(-mid.x(), -mid.y(), -mid.z() - m.penetration);
   robot.setState(base, Eigen::Quaterniond::Identity(), q, no_twist, zero);
 
+  m.objects->reset(robot);  // may refuse the posture (before anything else changes)
   ForceParams& P = m.params;
-  for (SoleContact& sole : P.soles) {
-    const MobilizedBody& body = robot.matter().getMobilizedBody(sole.body);
-    for (std::size_t i = 0; i < sole.station.size(); ++i) {
-      const Vec3 p = body.findStationLocationInGround(robot.state(), sole.station[i]);
-      sole.anchor[i] = SimTK::Vec2(p[0], p[1]);
-      sole.sliding[i] = 0;
-    }
-  }
+  for (contact::PointSet& sole : P.soles) contact::resetAnchors(robot.matter(), sole, robot.state());
   P.mode.fill(wbc::JointMode::kDisabled);
   P.valid.fill(true);
   P.torque.setZero();
@@ -535,6 +431,7 @@ void SimbodyPlant::step() {
   Impl& m = *impl_;
   // Friction anchors move between periods; the command or the push may have changed.
   m.updateAnchors(m.state());
+  m.objects->betweenPeriods(m.state());  // grasps that close or break, object friction anchors
   SimTK::State& s = m.integ->updAdvancedState();
   s.invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
   m.integ->reinitialize(SimTK::Stage::Dynamics, false);
@@ -575,8 +472,8 @@ GroundTruth SimbodyPlant::truth() const {
   t.base_position_W = Eigen::Vector3d(bq[4], bq[5], bq[6]);
   const SimTK::Vec6& bu = robot.baseMobilizer().getU(s);
   t.base_twist_W << bu[3], bu[4], bu[5], bu[0], bu[1], bu[2];
-  t.com_W = toEigen(m.matter().calcSystemMassCenterLocationInGround(s));
-  t.com_velocity_W = toEigen(m.matter().calcSystemMassCenterVelocityInGround(s));
+  t.com_W = robot.centerOfMass(s);  // the robot's bodies only, never a held object
+  t.com_velocity_W = robot.centerOfMassVelocity(s);
   t.mass_kg = m.mass;
   const SimTK::Vector& q = s.getQ();
   const SimTK::Vector& u = s.getU();
@@ -623,6 +520,13 @@ const PlantStats& SimbodyPlant::stats() const { return impl_->stats; }
 double SimbodyPlant::totalMass() const { return impl_->mass; }
 double SimbodyPlant::staticPenetration() const { return impl_->penetration; }
 
+bool SimbodyPlant::hasObject(PlantObject object) const { return impl_->objects->has(object); }
+ObjectTruth SimbodyPlant::objectTruth(PlantObject object) const { return impl_->objects->truth(object, impl_->state()); }
+void SimbodyPlant::requestGrasp(Hand hand) { impl_->objects->requestGrasp(hand); }
+void SimbodyPlant::releaseGrasp(Hand hand) { impl_->objects->releaseGrasp(hand); }
+bool SimbodyPlant::graspEngaged(Hand hand) const { return impl_->objects->graspEngaged(hand); }
+void SimbodyPlant::markGraspClosed() { impl_->objects->markGraspClosed(impl_->state()); }
+
 SimbodyPlant::Command jointPdCommand(const SimbodyPlant::Snapshot& sensors, const SimbodyPlant::JointVector& q_ref,
                                      const SimbodyPlant::JointVector& kp, const SimbodyPlant::JointVector& kd) {
   SimbodyPlant::Command c;
@@ -642,6 +546,15 @@ SimbodyPlant::JointVector standingPosture() {
   }
   q[16] = -0.5;  // r_elbow
   q[22] = -0.5;  // l_elbow
+  return q;
+}
+
+SimbodyPlant::JointVector barHoldPosture() {
+  SimbodyPlant::JointVector q = standingPosture();
+  q[14] = 0.15;   // r_shoulder_roll, inwards
+  q[20] = -0.15;  // l_shoulder_roll, inwards
+  q[16] = -0.6;   // r_elbow
+  q[22] = -0.6;   // l_elbow
   return q;
 }
 

@@ -13,7 +13,11 @@
 ///     (stick-spring + Coulomb slider) tangential force, which does not creep under a load
 ///     below the friction limit (docs/simulator.md gives the model and the numbers);
 ///   * an external force on the pelvis (pushes);
-///   * sensors as a real robot measures them, with optional Gaussian noise and latency.
+///   * sensors as a real robot measures them, with optional Gaussian noise and latency;
+///   * optional held objects (plant_objects.hpp; default none): a bar grasped at two handles
+///     through 6-D bushings, a box held only by squeezing it between the palms, a table, and
+///     the objects' contact with the ground. Their truth is objectTruth(); GroundTruth stays
+///     the robot's (its CoM and mass are the robot bodies' only).
 ///
 /// Frames and conventions are the core's: World W is z up with gravity -z, twists are
 /// (linear; angular), wrenches (force; moment), joints in toro_like::kJointNames order.
@@ -24,6 +28,7 @@
 #include <memory>
 #include <string>
 
+#include "plant_objects.hpp"
 #include "wbc/core/io_types.hpp"
 
 namespace wbc::sim {
@@ -73,6 +78,12 @@ struct PlantConfig {
   std::uint32_t noise_seed = 1;
 
   double damping_mode_torque_cap_Nm = 20.0;  ///< cap in JointMode::kDamping
+
+  // ---- held objects (plant_objects.hpp, docs/simulator.md "Held objects"); default: none --
+  BarConfig bar;      ///< bar.enabled: a bar with two handles, grasped through bushings
+  BoxConfig box;      ///< box.enabled: a box held by squeezing between the palms
+  TableConfig table;  ///< table.enabled: a fixed table top (the box starts on it)
+  ObjectSupportContactConfig object_support;  ///< objects against the table and the ground
 };
 
 /// EVALUATION ONLY: never given to the controller.
@@ -115,7 +126,8 @@ class SimbodyPlant {
   using JointVector = Eigen::Matrix<double, 25, 1>;
 
   /// Throws std::invalid_argument with a clear message on a bad config (including a URDF
-  /// that cannot be read or lacks a joint or frame of toro_like's description).
+  /// that cannot be read or lacks a joint or frame of toro_like's description). Ends with
+  /// reset(q = 0), or reset(barHoldPosture()) when config.bar is enabled.
   explicit SimbodyPlant(const PlantConfig& config);
   ~SimbodyPlant();
   SimbodyPlant(const SimbodyPlant&) = delete;
@@ -151,8 +163,35 @@ class SimbodyPlant {
   const PlantConfig& config() const;
   const PlantStats& stats() const;
   double totalMass() const;
-  /// Static sole penetration used by reset() (m): half the weight on a flat sole.
+  /// Static sole penetration used by reset() (m): half the weight (robot, plus a bar that
+  /// starts grasped) on a flat sole.
   double staticPenetration() const;
+
+  // ---- held objects (plant_objects.hpp) ------------------------------------------------------
+  // reset() also places the enabled objects, at rest: a bar with start_grasped in the hands
+  // (bar frame at the TCP midpoint, its y axis from the right TCP to the left, its z axis the
+  // TCPs' mean x axis; each handle frame = that TCP frame; handle spacing = the TCP distance
+  // unless configured) with both grasps engaged at t = 0, otherwise at its initial pose; a
+  // box on the table top (or at its initial pose). It throws std::invalid_argument if that
+  // cannot be (e.g. the TCPs farther apart than the bar is long: see barHoldPosture()).
+
+  bool hasObject(PlantObject object) const;
+  /// EVALUATION ONLY. The object's pose, twist, CoM, mass, per-hand wrenches and flags, palm
+  /// slip, table and ground forces, at the current time. Throws std::invalid_argument if the
+  /// object is not enabled.
+  ObjectTruth objectTruth(PlantObject object) const;
+  /// Bar: close this hand on its handle. The grasp engages at the first control-period
+  /// boundary (the start of a step()) where the hand's TCP is within
+  /// bar.grasp.engage_distance_m and engage_angle_rad of its handle frame, and it holds the
+  /// handle where the hand is then (no snap). Stays requested until releaseGrasp() or until
+  /// the grasp is lost (stretched beyond the break limits). Throws if there is no bar.
+  void requestGrasp(Hand hand);
+  /// Bar: open this hand now (the bushing acts no more from the next step()). Throws if no bar.
+  void releaseGrasp(Hand hand);
+  bool graspEngaged(Hand hand) const;  ///< bar: false without a bar
+  /// Box: the palm slip of objectTruth(kBox) is measured from now (call it once the squeeze
+  /// has closed). reset() calls it. Throws if there is no box.
+  void markGraspClosed();
 
  private:
   struct Impl;
@@ -171,5 +210,10 @@ SimbodyPlant::JointVector standingPosture();
 /// 2000 N m/rad, 30 N m s/rad; ankles 1000 with damping 60 (pitch) and 5 (roll); hip yaw
 /// 300/10; torso 1000/20; arms 100-300 and 2-5; wrists 30/0.5.
 void stiffHoldGains(SimbodyPlant::JointVector& kp, SimbodyPlant::JointVector& kd);
+/// standingPosture() with both shoulder rolls turned 0.15 rad inwards and the elbows at
+/// -0.6 rad: after reset() the TCPs are 0.503 m apart, 0.18 m in front of the sole centres,
+/// 0.81 m high, each TCP z axis within 1.2 degrees of the line to the other TCP. It holds the
+/// default 0.6 m bar with start_grasped, and stiffHoldGains() hold it with 5 kg in the hands.
+SimbodyPlant::JointVector barHoldPosture();
 
 }  // namespace wbc::sim

@@ -4,6 +4,11 @@
 //
 //   simbody_plant_rtf [seconds=10] [integrator: rk3|merson|see2 = rk3] [accuracy=1e-3]
 //                     [contact_stiffness] [tangential_stiffness] [tangential_damping] [dissipation]
+//
+// RTF_OBJECT=bar|bar4|box|barpose (environment): with a held object (docs/simulator.md "Held
+// objects"): bar = the default bar grasped at t = 0 in barHoldPosture(), bar4 = the same with
+// experiment B's 4 kg payload, box = the default box at rest on the default table; barpose =
+// no object, barHoldPosture() (the baseline of bar and bar4).
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -42,8 +47,19 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "seconds must be > 0\n");
       return 2;
     }
+    const std::string object = std::getenv("RTF_OBJECT") ? std::getenv("RTF_OBJECT") : "";
+    if (object == "bar" || object == "bar4") {
+      cfg.bar.enabled = true;
+      if (object == "bar4") cfg.bar.payload_mass_kg = 4.0;
+    } else if (object == "box") {
+      cfg.box.enabled = cfg.table.enabled = true;
+    } else if (!object.empty() && object != "barpose") {
+      std::fprintf(stderr, "unknown RTF_OBJECT '%s' (bar, bar4, box, barpose)\n", object.c_str());
+      return 2;
+    }
     SimbodyPlant plant(cfg);
-    const SimbodyPlant::JointVector q0 = wbc::sim::standingPosture();
+    const SimbodyPlant::JointVector q0 =
+        cfg.bar.enabled || object == "barpose" ? wbc::sim::barHoldPosture() : wbc::sim::standingPosture();
     SimbodyPlant::JointVector kp, kd;
     wbc::sim::stiffHoldGains(kp, kd);
     if (const char* g = std::getenv("RTF_KD_SCALE")) kd *= std::atof(g);
