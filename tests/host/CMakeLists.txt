@@ -54,6 +54,27 @@ if(TARGET wbc_simbody_plant)
 endif()
 # ---- END test_simbody_plant ----------------------------------------------------------------
 
+# ---- BEGIN test_plant_objects (host-sim; owner: simulator) ----------------------------------
+# The plant's held objects: no object = the plant as before (bit-identical), the bar held on
+# its grasp bushings while standing, grasp engagement / release / loss, the box on the table
+# and squeezed between the palms, bad configurations, energy of a dropped bar. ~20 s in
+# host-release. Under the sanitizers (-O0, ~30x slower) only the smoke subset (build, step,
+# bad configurations); the rest runs in host-release.
+if(TARGET wbc_simbody_plant)
+  add_executable(test_plant_objects test_plant_objects.cpp ../core/doctest_main.cpp)
+  target_link_libraries(test_plant_objects PRIVATE wbc_simbody_plant)
+  target_compile_definitions(test_plant_objects PRIVATE
+    WBC_TORO_URDF="${PROJECT_SOURCE_DIR}/models/toro_like.urdf")
+  target_compile_options(test_plant_objects PRIVATE -Wall -Wextra -Werror)
+  if(WBC_SANITIZE)
+    add_test(NAME test_plant_objects COMMAND test_plant_objects "--test-case=smoke*")
+  else()
+    add_test(NAME test_plant_objects COMMAND test_plant_objects)
+  endif()
+  set_tests_properties(test_plant_objects PROPERTIES LABELS "host;simbody" TIMEOUT 900)
+endif()
+# ---- END test_plant_objects ----------------------------------------------------------------
+
 # ---- BEGIN test_scenarios (host-sim; owner: controller) ------------------------------------
 # The simulated experiments with thresholds: stand, noisy stand, sway with/without feedforward,
 # pushes from four sides, single support. ~40 s in host-release. Under the sanitizers (-O0, ~30x
