@@ -4,20 +4,25 @@
 //
 //   wbc_board [--ifaces can0,can1,can2,can3] [--cycles N] [--period-us 1000] [--fifo PRIO]
 //             [--cpu N] [--lock-memory] [--kp 40] [--kd 2] [--auto-reenable-cycles N]
-//             [--max-overruns N]
+//             [--max-overruns N] [--help]
+//
+// Options, their ranges and the exit codes: board_args.hpp (and docs/errors.md). Every bad
+// option is named with its valid range before anything is opened.
 //
 // --fifo/--cpu/--lock-memory: each refused setting is reported on stderr with the reason and
 // the fix (the loop then runs without it). --max-overruns N: the deadline-miss policy; more
 // than N overrunning cycles in a row end the loop (the driver is deactivated: damping).
 //
-// Exit status: 0 the run ended (cycles done or SIGINT/SIGTERM), 1 the driver could not be
-// configured or activated, 2 bad arguments, 3 the driver went to its error state, 4 the loop
+// Exit status: 0 the run ended (cycles done or SIGINT/SIGTERM) or --help, 1 the driver could not
+// be configured or activated, 2 bad arguments, 3 the driver went to its error state, 4 the loop
 // gave up on missed deadlines.
+#include <net/if.h>
+
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 
-#include "app_args.hpp"
+#include "board_args.hpp"
 #include "hold_controller.hpp"
 #include "wbc/drivers/can_joint_driver.hpp"
 #include "wbc/hal/rt_loop.hpp"
@@ -60,59 +65,20 @@ class BoardTask final : public wbc::hal::CycleTask {
   std::uint64_t safe_mode_writes_ = 0;
 };
 
-int usage() {
-  std::fprintf(stderr,
-               "usage: wbc_board [--ifaces a,b,c,d] [--cycles N] [--period-us US] [--fifo PRIO] [--cpu N]\n"
-               "                 [--lock-memory] [--kp NM_PER_RAD] [--kd NMS_PER_RAD] [--auto-reenable-cycles N]\n"
-               "                 [--max-overruns N]\n");
-  return 2;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  char ifaces[4][16] = {};
-  int num_ifaces = wbc::apps::defaultInterfaces(ifaces, 4);
-  wbc::hal::RtLoopConfig loop;
-  loop.max_cycles = 0;
-  wbc::board::HoldConfig hold;
-  for (int i = 1; i < argc; ++i) {
-    const char* a = argv[i];
-    const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
-    long n = 0;
-    double x = 0.0;
-    if (std::strcmp(a, "--lock-memory") == 0) {
-      loop.lock_memory = true;
-      continue;
-    }
-    if (v == nullptr) return usage();
-    ++i;
-    if (std::strcmp(a, "--ifaces") == 0) {
-      num_ifaces = wbc::apps::splitList(v, ifaces, 4);
-    } else if (std::strcmp(a, "--cycles") == 0 && wbc::apps::parseLong(v, n) && n >= 0) {
-      loop.max_cycles = static_cast<std::uint64_t>(n);
-    } else if (std::strcmp(a, "--period-us") == 0 && wbc::apps::parseLong(v, n) && n > 0) {
-      loop.period_ns = static_cast<std::uint64_t>(n) * 1000u;
-    } else if (std::strcmp(a, "--fifo") == 0 && wbc::apps::parseLong(v, n) && n >= 0 && n <= 99) {
-      loop.fifo_priority = static_cast<int>(n);
-    } else if (std::strcmp(a, "--cpu") == 0 && wbc::apps::parseLong(v, n) && n >= 0) {
-      loop.cpu = static_cast<int>(n);
-    } else if (std::strcmp(a, "--max-overruns") == 0 && wbc::apps::parseLong(v, n) && n >= 0) {
-      loop.max_consecutive_overruns = static_cast<std::uint64_t>(n);
-    } else if (std::strcmp(a, "--kp") == 0 && wbc::apps::parseDouble(v, x) && x >= 0.0) {
-      hold.stiffness_Nm_per_rad = x;
-    } else if (std::strcmp(a, "--kd") == 0 && wbc::apps::parseDouble(v, x) && x >= 0.0) {
-      hold.damping_Nm_s_per_rad = x;
-    } else if (std::strcmp(a, "--auto-reenable-cycles") == 0 && wbc::apps::parseLong(v, n) && n >= 0) {
-      hold.auto_reenable_cycles = static_cast<int>(n);
-    } else {
-      return usage();
-    }
+  static wbc::apps::BoardOptions opt;
+  wbc::apps::ArgsMessage msg;
+  switch (wbc::apps::parseBoardArgs(argc, argv, opt, msg)) {
+    case wbc::apps::ArgsStatus::kOk: break;
+    case wbc::apps::ArgsStatus::kHelp: std::fputs(wbc::apps::boardUsage(), stdout); return 0;
+    case wbc::apps::ArgsStatus::kError:
+      std::fprintf(stderr, "wbc_board: %s\nwbc_board: run 'wbc_board --help' for the options and their ranges\n", msg.text);
+      return 2;
   }
-  if (num_ifaces != 4) {
-    std::fprintf(stderr, "wbc_board: need 4 interfaces (one per joint bus)\n");
-    return 2;
-  }
+  wbc::hal::RtLoopConfig& loop = opt.loop;
+  const wbc::board::HoldConfig& hold = opt.hold;
 
   // The firmware model must build: it is what the balancing controller will run on.
   static wbc::toro_like::Model model;
@@ -122,12 +88,15 @@ int main(int argc, char** argv) {
     return 1;
   }
 
-  const char* names[4] = {ifaces[0], ifaces[1], ifaces[2], ifaces[3]};
+  const char* names[4] = {opt.ifaces[0], opt.ifaces[1], opt.ifaces[2], opt.ifaces[3]};
   static Driver driver(wbc::drivers::toroLikeDriverConfig(names));
   wbc::hal::HalStatus s = driver.configure();
   if (s == wbc::hal::HalStatus::kOk) s = driver.activate();
   if (s != wbc::hal::HalStatus::kOk) {
-    std::fprintf(stderr, "wbc_board: driver: %s\n", wbc::hal::describe(s));
+    std::fprintf(stderr, "wbc_board: driver on %s,%s,%s,%s: %s\n", names[0], names[1], names[2], names[3],
+                 wbc::hal::describe(s));
+    for (const char* n : names)
+      if (if_nametoindex(n) == 0) std::fprintf(stderr, "wbc_board: no network interface '%s'\n", n);
     return 1;
   }
   wbc::hal::RtPrepareReport rt;
@@ -181,6 +150,16 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(b.tx_frames), static_cast<unsigned long long>(b.tx_failed),
               static_cast<unsigned long long>(b.rx_frames), static_cast<unsigned long long>(b.unknown_id),
               static_cast<unsigned long long>(b.socket_drops), static_cast<unsigned long long>(b.bus_off));
+  std::printf("error_frames=%llu\nbit_errors=%llu\nstuff_errors=%llu\nform_errors=%llu\nack_errors=%llu\n"
+              "controller_overflows=%llu\nerror_bursts=%llu\ndegraded_events=%llu\nbabbling_events=%llu\n"
+              "babbling_foreign_events=%llu\nrestarts_requested=%llu\nrestart_requests_failed=%llu\n",
+              static_cast<unsigned long long>(b.error_frames), static_cast<unsigned long long>(b.bit_errors),
+              static_cast<unsigned long long>(b.stuff_errors), static_cast<unsigned long long>(b.form_errors),
+              static_cast<unsigned long long>(b.ack_errors), static_cast<unsigned long long>(b.controller_overflows),
+              static_cast<unsigned long long>(b.error_bursts), static_cast<unsigned long long>(b.degraded_events),
+              static_cast<unsigned long long>(b.babbling_events), static_cast<unsigned long long>(b.babbling_foreign_events),
+              static_cast<unsigned long long>(b.restarts_requested),
+              static_cast<unsigned long long>(driver.ioCounters().restart_requests_failed));
   std::printf("syscalls_per_cycle=%.2f\n", stats.cycles == 0 ? 0.0 : static_cast<double>(sys1 - sys0) / static_cast<double>(stats.cycles));
   stats.wakeup_lateness.print(stdout, "wakeup_lateness");
   stats.cycle_work.print(stdout, "cycle_work");

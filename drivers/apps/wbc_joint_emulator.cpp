@@ -1,18 +1,22 @@
 // wbc_joint_emulator: the emulated joints of the TORO-like robot on SocketCAN (vcan or real
 // CAN), free-running, answering the joint protocol. Prints its counters as key=value at exit.
 //
-//   wbc_joint_emulator [--ifaces a,b,c,d] [--nodes 6,6,7,6] [--duration-s S] [--period-us 1000]
+//   wbc_joint_emulator [--ifaces a,b,c,d] [--nodes 6,6,7,6] [--duration-s S] [--period-us 1000] [--help]
 //
 // --period-us is the joints' control tick (their watchdog counts ticks); keep it equal to the
-// board's loop period.
+// board's loop period. Options and ranges: emulator_args.hpp (and docs/errors.md); every bad
+// option is named with its valid range.
 //
-// Runs until SIGINT/SIGTERM or for S seconds. Exit status: 0 ok, 1 cannot open, 2 bad arguments.
+// Runs until SIGINT/SIGTERM or for S seconds. Exit status: 0 ok or --help, 1 cannot open,
+// 2 bad arguments.
+#include <net/if.h>
+
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <thread>
 
-#include "app_args.hpp"
+#include "emulator_args.hpp"
 #include "wbc/drivers/joint_emulator.hpp"
 #include "wbc/hal/clock.hpp"
 
@@ -22,50 +26,36 @@ extern "C" void onSignal(int) { g_stop.store(true); }
 }  // namespace
 
 int main(int argc, char** argv) {
-  char ifaces[8][16] = {};
-  int num = wbc::apps::defaultInterfaces(ifaces, 8);
-  int nodes[8] = {6, 6, 7, 6, 6, 6, 6, 6};
-  double duration_s = 0.0;
-  std::uint64_t period_ns = 1'000'000;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (std::strcmp(argv[i], "--ifaces") == 0) {
-      num = wbc::apps::splitList(argv[i + 1], ifaces, 8);
-    } else if (std::strcmp(argv[i], "--nodes") == 0) {
-      char list[8][16] = {};
-      const int k = wbc::apps::splitList(argv[i + 1], list, 8);
-      for (int b = 0; b < k; ++b) {
-        long n = 0;
-        if (!wbc::apps::parseLong(list[b], n) || n < 1 || n > 8) return 2;
-        nodes[b] = static_cast<int>(n);
-      }
-    } else if (std::strcmp(argv[i], "--duration-s") == 0) {
-      if (!wbc::apps::parseDouble(argv[i + 1], duration_s) || duration_s < 0.0) return 2;
-    } else if (std::strcmp(argv[i], "--period-us") == 0) {
-      long us = 0;
-      if (!wbc::apps::parseLong(argv[i + 1], us) || us < 100 || us > 100000) return 2;
-      period_ns = static_cast<std::uint64_t>(us) * 1000u;
-    } else {
-      std::fprintf(stderr, "usage: wbc_joint_emulator [--ifaces a,b,...] [--nodes 6,6,7,6] [--duration-s S] [--period-us US]\n");
+  static wbc::apps::EmulatorOptions opt;
+  wbc::apps::ArgsMessage msg;
+  switch (wbc::apps::parseEmulatorArgs(argc, argv, opt, msg)) {
+    case wbc::apps::ArgsStatus::kOk: break;
+    case wbc::apps::ArgsStatus::kHelp: std::fputs(wbc::apps::emulatorUsage(), stdout); return 0;
+    case wbc::apps::ArgsStatus::kError:
+      std::fprintf(stderr,
+                   "wbc_joint_emulator: %s\nwbc_joint_emulator: run 'wbc_joint_emulator --help' for the options and "
+                   "their ranges\n",
+                   msg.text);
       return 2;
-    }
   }
-  if ((argc - 1) % 2 != 0 || num < 1) {
-    std::fprintf(stderr, "usage: wbc_joint_emulator [--ifaces a,b,...] [--nodes 6,6,7,6] [--duration-s S] [--period-us US]\n");
-    return 2;
-  }
+  const int num = opt.num_buses;
+  const double duration_s = opt.duration_s;
+  const std::uint64_t period_ns = opt.period_ns;
   wbc::drivers::JointEmulatorConfig cfg;
   cfg.num_buses = num;
   cfg.period_ns = period_ns;
   cfg.max_command_age_ns = period_ns + period_ns / 2;
   for (int b = 0; b < num; ++b) {
-    std::memcpy(cfg.interfaces[static_cast<std::size_t>(b)], ifaces[b], 16);
-    cfg.nodes_per_bus[static_cast<std::size_t>(b)] = nodes[b];
+    std::memcpy(cfg.interfaces[static_cast<std::size_t>(b)], opt.ifaces[b], 16);
+    cfg.nodes_per_bus[static_cast<std::size_t>(b)] = opt.nodes[b];
   }
   static wbc::drivers::JointEmulator emulator;
   wbc::hal::MonotonicClock clock;
   const wbc::hal::HalStatus s = emulator.open(cfg, clock.nowNs());
   if (s != wbc::hal::HalStatus::kOk) {
-    std::fprintf(stderr, "wbc_joint_emulator: %s\n", wbc::hal::describe(s));
+    std::fprintf(stderr, "wbc_joint_emulator: cannot open the buses: %s\n", wbc::hal::describe(s));
+    for (int b = 0; b < num; ++b)
+      if (if_nametoindex(opt.ifaces[b]) == 0) std::fprintf(stderr, "wbc_joint_emulator: no network interface '%s'\n", opt.ifaces[b]);
     return 1;
   }
   std::signal(SIGINT, onSignal);

@@ -19,5 +19,12 @@ wbc_add_driver_test(test_joint_emulator test_joint_emulator.cpp ${WBC_DOCTEST_MA
 wbc_add_driver_test(test_hold_controller test_hold_controller.cpp ${WBC_DOCTEST_MAIN})
 wbc_add_driver_test(test_engine_faults test_engine_faults.cpp ${PROJECT_SOURCE_DIR}/tests/core/alloc_counter.cpp
                     ${WBC_DOCTEST_MAIN})
+wbc_add_driver_test(test_app_args test_app_args.cpp ${WBC_DOCTEST_MAIN})
+# The executables' exit codes and messages for bad command lines (host: runs the binaries).
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME test_app_errors
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_app_errors.sh $<TARGET_FILE:wbc_board> $<TARGET_FILE:wbc_joint_emulator>)
+  set_tests_properties(test_app_errors PROPERTIES LABELS drivers)
+endif()
 
 add_subdirectory(vcan)
