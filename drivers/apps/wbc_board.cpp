@@ -164,6 +164,15 @@ int main(int argc, char** argv) {
   stats.wakeup_lateness.print(stdout, "wakeup_lateness");
   stats.cycle_work.print(stdout, "cycle_work");
   std::fflush(stdout);
-  if (failed) return 3;
+  if (failed) {
+    for (int bus = 0; bus < driver.engine().numBuses(); ++bus)
+      if (driver.engine().busState(bus) == wbc::drivers::BusState::kFailed)
+        std::fprintf(stderr,
+                     "wbc_board: bus %d (%s) failed: more bus-offs than allowed, or no valid frame after a restart; "
+                     "the driver is in its error state\n",
+                     bus, names[bus]);
+    std::fprintf(stderr, "wbc_board: the driver went to its error state; exiting 3\n");
+    return 3;
+  }
   return loop_status == wbc::hal::HalStatus::kDeadlineMissed ? 4 : 0;
 }
