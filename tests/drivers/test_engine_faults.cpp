@@ -69,7 +69,8 @@ TEST_CASE("GIVEN the per-step guards WHEN a counter decreases or a joint applies
   CHECK(run.corrupted_commands_applied == 1);
 }
 
-TEST_CASE("GIVEN a configured engine WHEN 300 cycles with faults, injections and bus-off run THEN nothing is allocated") {
+TEST_CASE("GIVEN a configured engine WHEN 300 cycles with faults, injections, fault classes, a babbling node and bus-off run THEN nothing is "
+          "allocated") {
   Run<MemoryRig> run;
   REQUIRE(run.rig().ok());
   run.warmup();
@@ -79,8 +80,13 @@ TEST_CASE("GIVEN a configured engine WHEN 300 cycles with faults, injections and
   run.addRule(FaultKind::kCorrupt, FaultTarget::kCommand, 1, 0, F + 40, F + 41, 77);
   run.addRule(FaultKind::kDelay, FaultTarget::kState, 3, 2, F + 50, F + 70, 2);
   run.addRule(FaultKind::kReorder, FaultTarget::kState, 3, 4, F + 80, F + 90);
+  run.addRule(FaultKind::kBabble, FaultTarget::kState, 0, 2, F + 120, F + 125, 6);  // the babbling-node path
   resetAllocationCounts();
   for (int i = 0; i < 300; ++i) {
+    if (i == 60)  // the fault-class paths: a protocol-error burst, an ACK error, an overflow
+      for (int k = 0; k < 5; ++k) run.rig().injectToController(2, protocolErrorFrame(CAN_ERR_PROT_STUFF, 0));
+    if (i == 61) run.rig().injectToController(3, errorFrame(CAN_ERR_ACK, 0));
+    if (i == 62) run.rig().injectToController(0, errorFrame(CAN_ERR_CRTL, CAN_ERR_CRTL_RX_OVERFLOW | CAN_ERR_CRTL_TX_WARNING));
     if (i == 100) run.rig().injectToController(1, errorFrame(CAN_ERR_BUSOFF, 0));
     if (i == 200 && run.engine().safeMode()) run.rig().requestReenable();
     run.step();
@@ -89,6 +95,10 @@ TEST_CASE("GIVEN a configured engine WHEN 300 cycles with faults, injections and
   CHECK(c.operator_new == 0);
   if (mallocIsCounted()) CHECK(c.malloc == 0);
   CHECK(run.engine().busCounters(1).bus_off == 1);
+  CHECK(run.engine().busCounters(2).error_bursts == 1);
+  CHECK(run.engine().busCounters(3).ack_errors == 1);
+  CHECK(run.engine().busCounters(0).controller_overflows == 1);
+  CHECK(run.engine().jointCounters(1).babbling_events == 1);
   run.checkInvariants();
 }
 
