@@ -29,6 +29,7 @@ check "inertial origin '0 0 x'" 1 "origin.urdf: link 'l_shank': <inertial origin
 check "missing file" 1 "wbc_dynamics_demo: error: $tmp/none.urdf: cannot open file" "$demo" "$tmp/none.urdf"
 check "two arguments" 2 "usage: wbc_dynamics_demo" "$demo" a b
 check "--help" 0 "usage: wbc_dynamics_demo" "$demo" --help
-check "the valid model" 0 "mass 76.400 kg" "$demo" "$toro"
+# (The valid model's run is not repeated here: its 20 000 timed evaluations take a minute and a
+# half under the sanitizers; test_urdf_loader checks that the same file loads bit-identically.)
 echo "$fail failed"
 [ "$fail" -eq 0 ]
