@@ -15,6 +15,9 @@ target_link_libraries(wbc_bench_qp PRIVATE wbc_core benchmark::benchmark)
 # One full control step, the distribution QP alone, and the tail over 10^6 steps.
 add_executable(wbc_bench_controller bench_controller.cpp)
 target_link_libraries(wbc_bench_controller PRIVATE wbc_core benchmark::benchmark)
+# The same steps, a fixed number of them, for callgrind (scripts/bench-controller.sh).
+add_executable(wbc_callgrind_controller callgrind_controller.cpp)
+target_link_libraries(wbc_callgrind_controller PRIVATE wbc_core)
 # ---- END bench_controller ----------------------------------------------------------------------
 
 # ---- BEGIN bench_drivers (owner: SocketCAN drivers) -------------------------------------------

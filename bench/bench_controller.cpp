@@ -1,6 +1,9 @@
-// Benchmarks of the balancing controller (Google Benchmark; figures in docs/performance.md):
+// Benchmarks of the whole-body controller (Google Benchmark; figures in docs/performance.md):
 //  * one full control step: estimation, dynamics, compliances, feedforward, QP, torque
 //    mapping, limits (BM_ControlStep), on snapshots of a robot swaying around its stance;
+//  * the same step with the dual-arm task active (BM_ControlStepDualArm): holding a 4 kg
+//    object on the CoM frame while H_D moves (object and coupling compliances, object model,
+//    eq. 14, the feedforward of the mapped hand motion);
 //  * the wrench-distribution QP alone (BM_DistributionQp), warm-started as in the loop;
 //  * BM_ControlStepTail: 10^6 steps timed one by one, reporting p50, p99.9 and max.
 #include <benchmark/benchmark.h>
@@ -11,41 +14,16 @@
 #include <vector>
 
 #include "../tests/support/synthetic_sensors.hpp"
+#include "controller_fixture.hpp"
 
 using namespace wbc;
 using namespace wbc::test;
 
 namespace {
 
-/// Snapshots of a standing robot with joint angles perturbed by up to +-0.02 rad and random
-/// velocities, so every step sees a different state (no cached QP answer).
-const std::vector<tl::Snapshot>& snapshots() {
-  static std::vector<tl::Snapshot> v;
-  if (v.empty()) {
-    std::mt19937 rng(5);
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
-    for (int k = 0; k < 512; ++k) {
-      tl::RobotState s = standingState();
-      for (int j = 0; j < tl::kNumJoints; ++j) {
-        s.joint_position_rad[j] += 0.02 * u(rng);
-        s.joint_velocity_rad_s[j] = 0.1 * u(rng);
-      }
-      v.push_back(standingSnapshot(s));
-    }
-  }
-  return v;
-}
-
-tl::BalanceController& activeController() {
-  static tl::BalanceController c;
-  static bool ready = false;
-  if (!ready) {
-    (void)c.configure(syntheticModel(), tl::defaultBalanceConfig());
-    (void)c.activate(snapshots()[0]);
-    ready = true;
-  }
-  return c;
-}
+using bench::activeController;
+using bench::dualArmController;
+using bench::snapshots;
 
 void BM_ControlStep(benchmark::State& state) {
   tl::BalanceController& c = activeController();
@@ -60,6 +38,22 @@ void BM_ControlStep(benchmark::State& state) {
   state.counters["qp_iterations_last"] = c.telemetry().qp_iterations;
 }
 BENCHMARK(BM_ControlStep)->Unit(benchmark::kMicrosecond);
+
+void BM_ControlStepDualArm(benchmark::State& state) {
+  tl::BalanceController& c = dualArmController();
+  const auto& x = bench::holdingSnapshots();
+  tl::Command cmd;
+  ControllerStatus st;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    bench::keepObjectMoving(c, k);
+    benchmark::DoNotOptimize(c.step(x[k++ % x.size()], cmd, st));
+    benchmark::ClobberMemory();
+  }
+  state.counters["dual_arm_active"] = (st.fault_flags & control::kFlagDualArmActive) ? 1 : 0;
+  state.counters["grasp_lost"] = c.dualArm().graspLost() ? 1 : 0;
+}
+BENCHMARK(BM_ControlStepDualArm)->Unit(benchmark::kMicrosecond);
 
 void BM_DistributionQp(benchmark::State& state) {
   // The QP of the standing controller, re-solved with CoM wrenches that vary like the loop's.

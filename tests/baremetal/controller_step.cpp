@@ -1,9 +1,12 @@
-// Bare-metal proof image of the balancing controller: configure, activate and 200 control steps
-// of the TORO-like BalanceController on a Cortex-M7 (qemu mps2-an500), no heap, no exceptions.
-// The snapshot is synthesised from the core model (tests/support/synthetic_sensors.hpp) as a
-// standing robot with its weight on both feet. Checks: every step returns kOk with a finite
-// torque command, the QP's foot forces carry the weight (m g within 0.1 %), and no allocation
-// path is ever reached (each would end the run with "HEAP TRAP", heap_traps.cpp).
+// Bare-metal proof image of the whole-body controller: configure, activate and 200 balancing
+// steps of the TORO-like BalanceController on a Cortex-M7 (qemu mps2-an500), no heap, no
+// exceptions; then the dual-arm task: approach (object and coupling compliances blended in),
+// grasp of a 4 kg object (its model ramped in), a load-share step to 0.25, release. The
+// snapshot is synthesised from the core model (tests/support/synthetic_sensors.hpp) as a
+// standing robot. Checks: every step returns kOk with a finite torque command, the QP's foot
+// forces carry the weight (m g, then (m + 4 kg) g, within 0.1 %), the right hand carries 25 %
+// of the object after the step, and no allocation path is ever reached (each would end the
+// run with "HEAP TRAP", heap_traps.cpp).
 //
 // Exit status: 0 ok, 1 a check failed, 2 configure/activate refused.
 #include <cmath>
@@ -32,7 +35,9 @@ int fail(const char* why) {
 
 int main() {
   bm_puts("wbc_baremetal_controller: balancing controller steps on Cortex-M7, no heap, no exceptions\n");
-  const wbc::control::ConfigCheck check = g_controller.configure(wbc::test::syntheticModel(), robot::defaultBalanceConfig());
+  robot::BalanceConfig config = robot::defaultBalanceConfig();
+  config.dual_arm.blend_s = 0.05;  // short phases: each qemu step is slow
+  const wbc::control::ConfigCheck check = g_controller.configure(wbc::test::syntheticModel(), config);
   if (!check.ok()) {
     bm_puts("configure refused: ");
     bm_puts(wbc::control::describe(check.error));
@@ -66,6 +71,37 @@ int main() {
   bm_puts("\n");
   if (!(std::fabs(fz - mg) < 1e-3 * mg)) return fail("foot forces do not carry the weight");
   if (t.qp_status != wbc::qp::QpStatus::kOptimal) return fail("QP not optimal");
+
+  // ---- the dual-arm task ----
+  wbc::control::ObjectInertia object;
+  object.mass_kg = 4.0;
+  object.inertia_com_O_kgm2 = wbc::Vector3(0.08, 0.02, 0.08).asDiagonal();
+  if (!g_controller.beginApproach(wbc::control::GraspSpec{}).ok()) return fail("beginApproach refused");
+  for (int k = 0; k < 60; ++k)
+    if (g_controller.step(g_snapshot, g_command, status) != wbc::Status::kOk) return fail("approach step not kOk");
+  if (!g_controller.closeGrasp(object, 0.05).ok()) return fail("closeGrasp refused");
+  for (int k = 0; k < 60; ++k)
+    if (g_controller.step(g_snapshot, g_command, status) != wbc::Status::kOk) return fail("grasp step not kOk");
+  if (!g_controller.setLoadShare(0.25, 0.0).ok()) return fail("setLoadShare refused");
+  for (int k = 0; k < 20; ++k)
+    if (g_controller.step(g_snapshot, g_command, status) != wbc::Status::kOk) return fail("hold step not kOk");
+  if (!g_command.torque_Nm.allFinite()) return fail("non-finite torque (dual-arm)");
+  const double fz2 = t.wrench_W[robot::kEeLeftFoot][2] + t.wrench_W[robot::kEeRightFoot][2];
+  const double mg2 = mg + 4.0 * 9.81;
+  const double fr = t.wrench_W[robot::kEeRightHand][2], fl = t.wrench_W[robot::kEeLeftHand][2];
+  bm_puts("dual-arm: foot f_z sum [N] = ");
+  bm_put_f64(fz2, 3);
+  bm_puts("\ndual-arm: (m + 4 kg) g [N] = ");
+  bm_put_f64(mg2, 3);
+  bm_puts("\ndual-arm: right hand share  = ");
+  bm_put_f64(fr / (fr + fl), 4);
+  bm_puts("\n");
+  if (!(std::fabs(fz2 - mg2) < 1e-3 * mg2)) return fail("foot forces do not carry robot + object");
+  if (!(std::fabs(fr / (fr + fl) - 0.25) < 1e-6)) return fail("load share not 0.25");
+  if (!g_controller.releaseGrasp(wbc::Vector3::Zero(), 0.05).ok()) return fail("releaseGrasp refused");
+  for (int k = 0; k < 120; ++k)
+    if (g_controller.step(g_snapshot, g_command, status) != wbc::Status::kOk) return fail("release step not kOk");
+  if (g_controller.dualArm().phase() != wbc::control::DualArmPhase::kFree) return fail("not back to free hands");
   bm_puts("controller: OK\n");
   return 0;
 }

@@ -97,6 +97,7 @@ class BalanceController {
     com_move_.hold(data_.com_W);
     com_stream_active_ = false;
     desiredComFrame();
+    estimatedComFrame();
     for (int i = 0; i < NE; ++i) holdEndEffectorHere(i, true);
     for (int k = 0; k < kNz; ++k)
       null_desired_[k] = first.joints.position_rad[config_.null_space_joints[static_cast<std::size_t>(k)]];
@@ -326,10 +327,15 @@ class BalanceController {
       return false;
     }
     if (c.info.dead_reckoning) c.flags |= kFlagNoStance;
+    estimatedComFrame();
+    return true;
+  }
+  /// The CoM frame C as estimated: (x_c, R_hip) with (xdot_c, w_b).
+  void estimatedComFrame() {
+    Cycle& c = cyc_;
     c.com_estimated.position_W = data_.com_W;
     c.com_estimated.orientation_W = c.state.base_orientation_W;
     c.com_estimated.twist_W = data_.com_twist_W;
-    return true;
   }
 
   /// 4. T of eq. (3): [J; Z] of the end-effector frames and its LU, shared by both feedforward

@@ -269,7 +269,8 @@ class DualArm {
     monitorGrasp(f, out);
     out.blend = blend_.value;
     out.com_reaction_W = blend_.value * w.com_reaction;
-    out.flags |= kFlagDualArmActive | (grasp_lost_ ? kFlagGraspLost : 0u);
+    out.flags |= kFlagDualArmActive;
+    if (grasp_lost_) out.flags |= kFlagGraspLost;
     record(f, w, out);
   }
 
