@@ -23,27 +23,34 @@ Law patchLaw(double stiffness_N_per_m1_5, double dissipation_s_per_m, double tan
   return L;
 }
 
-PointContact contactAt(const PointSet& set, const MobilizedBody& point_body, const MobilizedBody& plane_body,
-                       const SimTK::State& s, std::size_t i) {
+SetFrames framesOf(const SimTK::SimbodyMatterSubsystem& matter, const PointSet& set, const SimTK::State& s) {
+  const MobilizedBody& point_body = matter.getMobilizedBody(set.body);
+  const MobilizedBody& plane_body = matter.getMobilizedBody(set.plane.body);
+  SetFrames f;
+  f.X_GB = point_body.getBodyTransform(s);
+  f.V_B = point_body.getBodyVelocity(s);
+  f.X_GA = plane_body.getBodyTransform(s);
+  f.V_A = plane_body.getBodyVelocity(s);
+  f.X_GP = f.X_GA * set.plane.X_BP;
+  return f;
+}
+
+PointContact contactAt(const PointSet& set, const SetFrames& f, std::size_t i) {
   PointContact c;
-  const SimTK::Transform& X_GB = point_body.getBodyTransform(s);
-  const Vec3 r_G = X_GB.R() * set.station[i];
-  c.p_G = X_GB.p() + r_G;
-  const SimTK::SpatialVec& V = point_body.getBodyVelocity(s);
-  const Vec3 v_station_G = V[1] + V[0] % r_G;
-  // The plane's frame and the velocity of the plane body's material point at the station.
-  const SimTK::Transform& X_GA = plane_body.getBodyTransform(s);
-  const SimTK::Transform X_GP = X_GA * set.plane.X_BP;
-  const SimTK::SpatialVec& V_A = plane_body.getBodyVelocity(s);
-  const Vec3 v_plane_G = V_A[1] + V_A[0] % (c.p_G - X_GA.p());
-  c.p_P = ~X_GP.R() * (c.p_G - X_GP.p());
-  c.v_P = ~X_GP.R() * (v_station_G - v_plane_G);
+  const Vec3 r_G = f.X_GB.R() * set.station[i];
+  c.p_G = f.X_GB.p() + r_G;
+  const Vec3 v_station_G = f.V_B[1] + f.V_B[0] % r_G;
+  // The velocity of the plane body's material point at the station.
+  const Vec3 v_plane_G = f.V_A[1] + f.V_A[0] % (c.p_G - f.X_GA.p());
+  c.p_P = ~f.X_GP.R() * (c.p_G - f.X_GP.p());
+  c.v_P = ~f.X_GP.R() * (v_station_G - v_plane_G);
   c.f_G = Vec3(0.0);
   const double depth = -c.p_P[2];
   if (depth <= 0.0 || depth > set.plane.max_depth_m || std::abs(c.p_P[0]) > set.plane.half_x_m ||
       std::abs(c.p_P[1]) > set.plane.half_y_m)
     return c;
-  if (set.normal_B.normSqr() > 0.0 && SimTK::dot(X_GB.R() * set.normal_B, X_GP.z().asVec3()) > -set.min_facing_cos) return c;
+  if (set.normal_B.normSqr() > 0.0 && SimTK::dot(f.X_GB.R() * set.normal_B, f.X_GP.z().asVec3()) > -set.min_facing_cos)
+    return c;
   c.touching = true;
   const Law& L = set.law;
   // Hunt-Crossley: f_n = k delta^1.5 (1 + 1.5 c delta_dot), never pulling.
@@ -63,20 +70,19 @@ PointContact contactAt(const PointSet& set, const MobilizedBody& point_body, con
     fy *= scale;
     c.at_limit = true;
   }
-  c.f_G = X_GP.R() * Vec3(fx, fy, c.fn);
+  c.f_G = f.X_GP.R() * Vec3(fx, fy, c.fn);
   return c;
 }
 
 void applyForces(const SimTK::SimbodyMatterSubsystem& matter, const PointSet& set, const SimTK::State& s,
                  SimTK::Vector_<SimTK::SpatialVec>& body_forces) {
-  const MobilizedBody& body = matter.getMobilizedBody(set.body);
-  const MobilizedBody& plane_body = matter.getMobilizedBody(set.plane.body);
+  const SetFrames f = framesOf(matter, set, s);
   const bool plane_moves = set.plane.body != SimTK::GroundIndex;
-  const Vec3& origin = body.getBodyOriginLocation(s);
-  const Vec3& plane_origin = plane_body.getBodyOriginLocation(s);
+  const Vec3& origin = f.X_GB.p();
+  const Vec3& plane_origin = f.X_GA.p();
   SimTK::SpatialVec& F = body_forces[set.body];
   for (std::size_t i = 0; i < set.station.size(); ++i) {
-    const PointContact c = contactAt(set, body, plane_body, s, i);
+    const PointContact c = contactAt(set, f, i);
     if (!c.touching) continue;
     F[0] += (c.p_G - origin) % c.f_G;
     F[1] += c.f_G;
@@ -90,11 +96,10 @@ void applyForces(const SimTK::SimbodyMatterSubsystem& matter, const PointSet& se
 
 SetWrench wrenchOn(const SimTK::SimbodyMatterSubsystem& matter, const PointSet& set, const SimTK::State& s,
                    const Vec3& about_G) {
-  const MobilizedBody& body = matter.getMobilizedBody(set.body);
-  const MobilizedBody& plane_body = matter.getMobilizedBody(set.plane.body);
+  const SetFrames f = framesOf(matter, set, s);
   SetWrench w;
   for (std::size_t i = 0; i < set.station.size(); ++i) {
-    const PointContact c = contactAt(set, body, plane_body, s, i);
+    const PointContact c = contactAt(set, f, i);
     if (!c.touching) continue;
     ++w.touching;
     if (c.at_limit && c.fn > 0.0) ++w.slipping;
@@ -105,11 +110,10 @@ SetWrench wrenchOn(const SimTK::SimbodyMatterSubsystem& matter, const PointSet& 
 }
 
 double potentialEnergy(const SimTK::SimbodyMatterSubsystem& matter, const PointSet& set, const SimTK::State& s) {
-  const MobilizedBody& body = matter.getMobilizedBody(set.body);
-  const MobilizedBody& plane_body = matter.getMobilizedBody(set.plane.body);
+  const SetFrames f = framesOf(matter, set, s);
   double e = 0.0;
   for (std::size_t i = 0; i < set.station.size(); ++i) {
-    const PointContact c = contactAt(set, body, plane_body, s, i);
+    const PointContact c = contactAt(set, f, i);
     if (!c.touching) continue;
     const double depth = -c.p_P[2];
     e += set.law.k_n * std::pow(depth, 2.5) / 2.5;
@@ -120,11 +124,10 @@ double potentialEnergy(const SimTK::SimbodyMatterSubsystem& matter, const PointS
 }
 
 void updateAnchors(const SimTK::SimbodyMatterSubsystem& matter, PointSet& set, const SimTK::State& s) {
-  const MobilizedBody& body = matter.getMobilizedBody(set.body);
-  const MobilizedBody& plane_body = matter.getMobilizedBody(set.plane.body);
+  const SetFrames f = framesOf(matter, set, s);
   const Law& L = set.law;
   for (std::size_t i = 0; i < set.station.size(); ++i) {
-    const PointContact c = contactAt(set, body, plane_body, s, i);
+    const PointContact c = contactAt(set, f, i);
     if (!c.touching || c.fn <= 0.0) {
       set.anchor[i] = SimTK::Vec2(c.p_P[0], c.p_P[1]);
       set.sliding[i] = 0;
@@ -145,12 +148,11 @@ void updateAnchors(const SimTK::SimbodyMatterSubsystem& matter, PointSet& set, c
 }
 
 void resetAnchors(const SimTK::SimbodyMatterSubsystem& matter, PointSet& set, const SimTK::State& s) {
-  const MobilizedBody& body = matter.getMobilizedBody(set.body);
-  const MobilizedBody& plane_body = matter.getMobilizedBody(set.plane.body);
+  const SetFrames f = framesOf(matter, set, s);
   set.anchor.assign(set.station.size(), SimTK::Vec2(0.0));
   set.sliding.assign(set.station.size(), 0);
   for (std::size_t i = 0; i < set.station.size(); ++i) {
-    const PointContact c = contactAt(set, body, plane_body, s, i);
+    const PointContact c = contactAt(set, f, i);
     set.anchor[i] = SimTK::Vec2(c.p_P[0], c.p_P[1]);
   }
 }

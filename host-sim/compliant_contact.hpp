@@ -81,8 +81,16 @@ struct SetWrench {
   int slipping = 0;  ///< of those, with friction at the limit and f_n > 0
 };
 
-PointContact contactAt(const PointSet& set, const SimTK::MobilizedBody& point_body,
-                       const SimTK::MobilizedBody& plane_body, const SimTK::State& s, std::size_t i);
+/// The two bodies' poses and velocities and the plane's frame, read from the State once per set.
+struct SetFrames {
+  SimTK::Transform X_GB;   ///< the points' body
+  SimTK::SpatialVec V_B;   ///< its (angular; linear at its origin) velocity, Ground
+  SimTK::Transform X_GA;   ///< the plane's body
+  SimTK::SpatialVec V_A;
+  SimTK::Transform X_GP;   ///< the plane's frame
+};
+SetFrames framesOf(const SimTK::SimbodyMatterSubsystem& matter, const PointSet& set, const SimTK::State& s);
+PointContact contactAt(const PointSet& set, const SetFrames& frames, std::size_t i);
 /// Adds the set's contact forces to body_forces (the point's body and, unless Ground, the plane's).
 void applyForces(const SimTK::SimbodyMatterSubsystem& matter, const PointSet& set, const SimTK::State& s,
                  SimTK::Vector_<SimTK::SpatialVec>& body_forces);

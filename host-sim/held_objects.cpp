@@ -88,7 +88,7 @@ struct HeldObjects::Model {
   std::array<MobilizedBodyIndex, kNumHands> tcp{};
   std::array<Bushing, kNumHands> bushing{};
   double handle_spacing_m = 0.0;
-  double bar_mass_kg = 0.0, box_mass_kg = 0.0;
+  double bar_mass_kg = 0.0;
   Vec3 bar_com_B{0.0};
   std::vector<ObjectContact> contacts;
   std::array<Vec3, kNumHands> palm_ref_box{};  // palm centre in the box frame at markGraspClosed()
@@ -276,7 +276,6 @@ HeldObjects::HeldObjects(const PlantConfig& config, SimbodyRobot& robot) : m_(st
   if (config.box.enabled) {
     const BoxConfig& x = config.box;
     const Vec3 size = toVec3(x.size_m);
-    M.box_mass_kg = x.mass_kg;
     const double m12 = x.mass_kg / 12.0;
     const SimTK::Inertia I(m12 * (size[1] * size[1] + size[2] * size[2]), m12 * (size[0] * size[0] + size[2] * size[2]),
                            m12 * (size[0] * size[0] + size[1] * size[1]));

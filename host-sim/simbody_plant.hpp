@@ -162,7 +162,7 @@ class SimbodyPlant {
   std::uint64_t controlPeriodNs() const;
   const PlantConfig& config() const;
   const PlantStats& stats() const;
-  double totalMass() const;
+  double totalMass() const;  ///< the robot's mass, kg (its bodies only, never a held object)
   /// Static sole penetration used by reset() (m): half the weight (robot, plus a bar that
   /// starts grasped) on a flat sole.
   double staticPenetration() const;

@@ -299,7 +299,7 @@ TEST_CASE("GIVEN a 1 kg bar with a 4 kg payload grasped at t = 0 WHEN the robot 
   CHECK(t.mass_kg == doctest::Approx(robot_kg));
   CHECK((t.com_W - coreCom(t)).norm() < 1e-9);
   const Eigen::Vector3d system_com = (robot_kg * t.com_W + held_kg * b.com_W) / (robot_kg + held_kg);
-  CHECK((system_com - t.com_W).norm() > 1e-3);  // the bar is ~0.2 m in front: 1.3 cm of system CoM
+  CHECK((system_com - t.com_W).norm() > 1e-3);  // the bar is ~0.2 m in front: ~1.2 cm of system CoM
 }
 
 // ---- (c) engagement, release, lost grasps -------------------------------------------------
