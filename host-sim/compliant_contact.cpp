@@ -8,6 +8,12 @@ namespace wbc::sim::contact {
 using SimTK::MobilizedBody;
 using SimTK::Vec3;
 
+namespace {
+/// On reset, a point at most this far through a bounded plane counts as having entered it.
+constexpr double kResetEnteredDepthM = 2e-3;
+bool bounded(const Plane& p) { return std::isfinite(p.max_depth_m); }
+}  // namespace
+
 Law patchLaw(double stiffness_N_per_m1_5, double dissipation_s_per_m, double tangential_stiffness_N_per_m,
              double tangential_damping_N_s_per_m, double mu_static, double mu_dynamic, double mu_viscous_s_per_m,
              int n_points) {
@@ -46,9 +52,10 @@ PointContact contactAt(const PointSet& set, const SetFrames& f, std::size_t i) {
   c.v_P = ~f.X_GP.R() * (v_station_G - v_plane_G);
   c.f_G = Vec3(0.0);
   const double depth = -c.p_P[2];
-  if (depth <= 0.0 || depth > set.plane.max_depth_m || std::abs(c.p_P[0]) > set.plane.half_x_m ||
-      std::abs(c.p_P[1]) > set.plane.half_y_m)
-    return c;
+  c.depth_m = depth;
+  c.within = std::abs(c.p_P[0]) <= set.plane.half_x_m && std::abs(c.p_P[1]) <= set.plane.half_y_m;
+  if (depth <= 0.0 || depth > set.plane.max_depth_m || !c.within) return c;
+  if (bounded(set.plane) && !set.entered[i]) return c;
   if (set.normal_B.normSqr() > 0.0 && SimTK::dot(f.X_GB.R() * set.normal_B, f.X_GP.z().asVec3()) > -set.min_facing_cos)
     return c;
   c.touching = true;
@@ -126,24 +133,27 @@ double potentialEnergy(const SimTK::SimbodyMatterSubsystem& matter, const PointS
 void updateAnchors(const SimTK::SimbodyMatterSubsystem& matter, PointSet& set, const SimTK::State& s) {
   const SetFrames f = framesOf(matter, set, s);
   const Law& L = set.law;
+  const bool is_bounded = bounded(set.plane);
   for (std::size_t i = 0; i < set.station.size(); ++i) {
     const PointContact c = contactAt(set, f, i);
     if (!c.touching || c.fn <= 0.0) {
       set.anchor[i] = SimTK::Vec2(c.p_P[0], c.p_P[1]);
       set.sliding[i] = 0;
-      continue;
-    }
-    const double ex = c.p_P[0] - set.anchor[i][0], ey = c.p_P[1] - set.anchor[i][1];
-    const double e = std::hypot(ex, ey);
-    const double vt = std::hypot(c.v_P[0], c.v_P[1]);
-    const double mu = (set.sliding[i] ? L.mu_d : L.mu_s) + L.mu_v * vt;
-    if (L.k_t * e > mu * c.fn) {
-      const double stretch = (L.mu_d + L.mu_v * vt) * c.fn / L.k_t;
-      set.anchor[i] = SimTK::Vec2(c.p_P[0] - ex / e * stretch, c.p_P[1] - ey / e * stretch);
-      set.sliding[i] = 1;
     } else {
-      set.sliding[i] = 0;
+      const double ex = c.p_P[0] - set.anchor[i][0], ey = c.p_P[1] - set.anchor[i][1];
+      const double e = std::hypot(ex, ey);
+      const double vt = std::hypot(c.v_P[0], c.v_P[1]);
+      const double mu = (set.sliding[i] ? L.mu_d : L.mu_s) + L.mu_v * vt;
+      if (L.k_t * e > mu * c.fn) {
+        const double stretch = (L.mu_d + L.mu_v * vt) * c.fn / L.k_t;
+        set.anchor[i] = SimTK::Vec2(c.p_P[0] - ex / e * stretch, c.p_P[1] - ey / e * stretch);
+        set.sliding[i] = 1;
+      } else {
+        set.sliding[i] = 0;
+      }
     }
+    if (is_bounded)
+      set.entered[i] = c.within && (c.depth_m <= 0.0 || (set.entered[i] && c.depth_m <= set.plane.max_depth_m));
   }
 }
 
@@ -151,9 +161,11 @@ void resetAnchors(const SimTK::SimbodyMatterSubsystem& matter, PointSet& set, co
   const SetFrames f = framesOf(matter, set, s);
   set.anchor.assign(set.station.size(), SimTK::Vec2(0.0));
   set.sliding.assign(set.station.size(), 0);
+  set.entered.assign(set.station.size(), 0);
   for (std::size_t i = 0; i < set.station.size(); ++i) {
     const PointContact c = contactAt(set, f, i);
     set.anchor[i] = SimTK::Vec2(c.p_P[0], c.p_P[1]);
+    set.entered[i] = c.within && c.depth_m <= kResetEnteredDepthM;
   }
 }
 

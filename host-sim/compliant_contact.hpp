@@ -39,7 +39,12 @@ Law patchLaw(double stiffness_N_per_m1_5, double dissipation_s_per_m, double tan
 
 /// A plane fixed on a body: frame P (X_BP in the body frame), +z the outward normal, origin
 /// on the surface. A point touches it only within the rectangle |x| <= half_x, |y| <= half_y
-/// and at most max_depth below it (deeper is the far side of a thin face).
+/// and at most max_depth below it (deeper is the far side of a thin face). A BOUNDED plane
+/// (finite max_depth: a table top, a box face) is touched only by a point that entered it
+/// from its outer side: one that was above it within its rectangle at a control-period
+/// boundary and has stayed within its rectangle and depth since (so a point that comes in
+/// from beside a table top, or onto a box face from its top, is not shoved out sideways).
+/// The floor is unbounded: always.
 struct Plane {
   SimTK::MobilizedBodyIndex body;  ///< SimTK::GroundIndex for the floor or a table
   SimTK::Transform X_BP;
@@ -60,6 +65,7 @@ struct PointSet {
   Law law;
   std::vector<SimTK::Vec2> anchor;    ///< stick-spring anchor (x, y) of each point, in plane frame P
   std::vector<unsigned char> sliding; ///< the anchor was dragged at the last update
+  std::vector<unsigned char> entered; ///< bounded planes: the point came in from the outer side
 };
 
 /// One point: where it touches, how fast (relative to the plane's body), and the force on the
@@ -70,7 +76,9 @@ struct PointContact {
   SimTK::Vec3 v_P;  ///< velocity relative to the plane's body, in P
   SimTK::Vec3 f_G;  ///< force on the point's body, Ground
   double fn = 0.0;
-  bool touching = false;  ///< within the plane's rectangle and below it
+  double depth_m = 0.0;   ///< below the plane (> 0: through it)
+  bool within = false;    ///< within the plane's rectangle
+  bool touching = false;  ///< within the plane's rectangle, below it (and entered, if bounded)
   bool at_limit = false;  ///< friction saturated (slipping)
 };
 
@@ -102,7 +110,8 @@ double potentialEnergy(const SimTK::SimbodyMatterSubsystem& matter, const PointS
 /// Between control periods: a point out of contact re-anchors under itself; a point whose
 /// stick spring exceeds the Coulomb limit drags its anchor to the dynamic limit (it slips).
 void updateAnchors(const SimTK::SimbodyMatterSubsystem& matter, PointSet& set, const SimTK::State& s);
-/// Every anchor under its point, nothing sliding (a fresh start).
+/// Every anchor under its point, nothing sliding (a fresh start); on a bounded plane a point
+/// within its rectangle at most 2 mm below it (e.g. resting at its static sinking) has entered.
 void resetAnchors(const SimTK::SimbodyMatterSubsystem& matter, PointSet& set, const SimTK::State& s);
 
 }  // namespace wbc::sim::contact

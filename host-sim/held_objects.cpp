@@ -315,6 +315,7 @@ HeldObjects::HeldObjects(const PlantConfig& config, SimbodyRobot& robot) : m_(st
   for (ObjectContact& c : M.contacts) {
     c.set.anchor.assign(c.set.station.size(), SimTK::Vec2(0.0));
     c.set.sliding.assign(c.set.station.size(), 0);
+    c.set.entered.assign(c.set.station.size(), 0);
   }
   SimTK::Force::Custom(robot.forces(), new ObjectForceElement(m_.get()));
 }

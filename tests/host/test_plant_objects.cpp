@@ -393,6 +393,37 @@ TEST_CASE("GIVEN a grasp whose break limit is below its load WHEN the bar hangs 
   CHECK(b.twist_W[2] < -0.5);  // falling
 }
 
+TEST_CASE("GIVEN a table top WHEN a bar drops onto it from above THEN it rests on it; WHEN a held bar starts inside its slab THEN the table does not shove it") {
+  // From above: the table carries the bar.
+  {
+    PlantConfig c = baseConfig();
+    c.bar.enabled = c.table.enabled = true;
+    c.bar.start_grasped = false;
+    c.bar.initial_position_W = Eigen::Vector3d(0.6, 0.0, c.table.top_height_m + 0.1);
+    SimbodyPlant plant(c);
+    Hold hold(plant, wbc::sim::barHoldPosture());
+    hold.run(1500);
+    const ObjectTruth b = plant.objectTruth(PlantObject::kBar);
+    CHECK(b.table_force_W.z() == doctest::Approx(c.bar.mass_kg * kG).epsilon(0.01));
+    CHECK(b.ground_force_W.norm() == 0.0);
+    CHECK(b.position_W.z() == doctest::Approx(c.table.top_height_m + c.bar.radius_m * std::cos(M_PI / 6.0)).epsilon(1e-3));
+  }
+  // From beside: a grasped bar (axis at 0.81 m, rod +-2 cm) under the default 0.85 m table
+  // top moved to reach over the hands, within the slab's 5 cm, is not pushed up through it.
+  {
+    PlantConfig c = barConfig();
+    c.table.enabled = true;
+    c.table.centre_xy_W = Eigen::Vector2d(0.25, 0.0);
+    SimbodyPlant plant(c);
+    Hold hold(plant, wbc::sim::barHoldPosture());
+    double table_force = 0.0;
+    hold.run(300, [&](int) { table_force = std::max(table_force, plant.objectTruth(PlantObject::kBar).table_force_W.norm()); });
+    CHECK(table_force == 0.0);
+    CHECK(plant.graspEngaged(Hand::kRight));
+    CHECK(plant.graspEngaged(Hand::kLeft));
+  }
+}
+
 // ---- (d) the box: on the table, squeezed between the palms --------------------------------
 
 TEST_CASE("GIVEN the default box on the default table WHEN the robot stands 1 s THEN the table carries the box, which does not move") {
