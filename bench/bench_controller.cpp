@@ -32,10 +32,11 @@ void BM_ControlStep(benchmark::State& state) {
   ControllerStatus st;
   std::size_t k = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(c.step(x[k++ % x.size()], cmd, st));
+    benchmark::DoNotOptimize(c.step(bench::nextSnapshot(x, k++, bench::activeCycle()), cmd, st));
     benchmark::ClobberMemory();
   }
   state.counters["qp_iterations_last"] = c.telemetry().qp_iterations;
+  state.counters["safe_mode"] = c.safeMode() ? 1 : 0;  // 1: the figure is not of the control step
 }
 BENCHMARK(BM_ControlStep)->Unit(benchmark::kMicrosecond);
 
@@ -47,9 +48,10 @@ void BM_ControlStepDualArm(benchmark::State& state) {
   std::size_t k = 0;
   for (auto _ : state) {
     bench::keepObjectMoving(c, k);
-    benchmark::DoNotOptimize(c.step(x[k++ % x.size()], cmd, st));
+    benchmark::DoNotOptimize(c.step(bench::nextSnapshot(x, k++, bench::dualArmCycle()), cmd, st));
     benchmark::ClobberMemory();
   }
+  state.counters["safe_mode"] = c.safeMode() ? 1 : 0;
   state.counters["dual_arm_active"] = (st.fault_flags & control::kFlagDualArmActive) ? 1 : 0;
   state.counters["grasp_lost"] = c.dualArm().graspLost() ? 1 : 0;
 }
@@ -90,8 +92,9 @@ void BM_ControlStepTail(benchmark::State& state) {
   std::vector<double> us(n);
   for (auto _ : state) {
     for (std::size_t k = 0; k < n; ++k) {
+      const tl::Snapshot& sample = bench::nextSnapshot(x, k, bench::activeCycle());  // stamped outside the timing
       const auto t0 = std::chrono::steady_clock::now();
-      benchmark::DoNotOptimize(c.step(x[k % x.size()], cmd, st));
+      benchmark::DoNotOptimize(c.step(sample, cmd, st));
       const auto t1 = std::chrono::steady_clock::now();
       us[k] = std::chrono::duration<double, std::micro>(t1 - t0).count();
     }
@@ -101,6 +104,7 @@ void BM_ControlStepTail(benchmark::State& state) {
   state.counters["p99_us"] = us[static_cast<std::size_t>(0.99 * static_cast<double>(n - 1))];
   state.counters["p99.9_us"] = us[static_cast<std::size_t>(0.999 * static_cast<double>(n - 1))];
   state.counters["max_us"] = us.back();
+  state.counters["safe_mode"] = c.safeMode() ? 1 : 0;
 }
 BENCHMARK(BM_ControlStepTail)->Arg(1000000)->Iterations(1)->Unit(benchmark::kMillisecond);
 

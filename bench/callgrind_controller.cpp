@@ -22,15 +22,21 @@ int main(int argc, char** argv) {
   const bool dual = std::strcmp(argv[1], "dual-arm") == 0;
   bench::tl::BalanceController& c = dual ? bench::dualArmController() : bench::activeController();
   const auto& x = dual ? bench::holdingSnapshots() : bench::snapshots();
+  std::uint32_t& cycle = dual ? bench::dualArmCycle() : bench::activeCycle();
   bench::tl::Command cmd;
   ControllerStatus st;
   unsigned flags = 0;
   for (long k = 0; k < steps; ++k) {
     if (dual) bench::keepObjectMoving(c, static_cast<std::size_t>(k));
-    (void)c.step(x[static_cast<std::size_t>(k) % x.size()], cmd, st);
+    (void)c.step(bench::nextSnapshot(x, static_cast<std::size_t>(k), cycle), cmd, st);
     flags |= st.fault_flags;
   }
   std::printf("%s: %ld steps, flags seen 0x%x\n", argv[1], steps, flags);
+  if (c.safeMode()) {
+    std::fprintf(stderr, "wbc_callgrind_controller: the controller went to safe mode (flags 0x%x): the count is not of the control step\n",
+                 flags);
+    return 1;
+  }
   if (dual && (flags & control::kFlagGraspLost) != 0u) {
     std::fprintf(stderr, "wbc_callgrind_controller: the grasp was lost: the count is not of the dual-arm step\n");
     return 1;

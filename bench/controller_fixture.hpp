@@ -2,7 +2,11 @@
 // The controllers the benchmarks and the callgrind driver step: balancing only, and with the
 // dual-arm task holding a 4 kg object (H_D on the CoM frame, moving), on 512 snapshots of a
 // standing robot with joint angles perturbed by up to +-0.02 rad and random rates, so every
-// step sees a different state (no cached QP answer).
+// step sees a different state (no cached QP answer). Each step gets its snapshot as a live
+// stream delivers it (nextSnapshot: stamped as the producer's next cycle, with a few ULPs of
+// sensor noise): the controller rejects a repeated snapshot and a frozen sensor (the ring's
+// accelerometer readings are bit-identical: the torso stays upright), and a benchmark of
+// rejected snapshots would time the safe-mode path instead of the control step.
 #include <random>
 #include <vector>
 
@@ -38,12 +42,31 @@ inline const std::vector<tl::Snapshot>& holdingSnapshots() {
   return v;
 }
 
+/// The producer cycle of the last snapshot each fixture controller was given (activation: 0).
+inline std::uint32_t& activeCycle() {
+  static std::uint32_t k = 0;
+  return k;
+}
+inline std::uint32_t& dualArmCycle() {
+  static std::uint32_t k = 0;
+  return k;
+}
+/// Snapshot k of the ring as the producer's next cycle delivers it (test::liveSnapshot: one
+/// copy of the snapshot, about 1.3 kB, per step). The reference stays valid until the next call.
+inline const tl::Snapshot& nextSnapshot(const std::vector<tl::Snapshot>& ring, std::size_t k, std::uint32_t& cycle) {
+  static tl::Snapshot live;
+  test::liveSnapshot(ring[k % ring.size()], ++cycle, live);
+  return live;
+}
+
 inline tl::BalanceController& activeController() {
   static tl::BalanceController c;
   static bool ready = false;
   if (!ready) {
     (void)c.configure(test::syntheticModel(), tl::defaultBalanceConfig());
-    (void)c.activate(snapshots()[0]);
+    tl::Snapshot first;
+    test::liveSnapshot(snapshots()[0], activeCycle(), first);
+    (void)c.activate(first);
     ready = true;
   }
   return c;
@@ -64,17 +87,25 @@ inline tl::BalanceController& dualArmController() {
   static bool ready = false;
   if (!ready) {
     (void)c.configure(test::syntheticModel(), tl::defaultBalanceConfig());
-    const tl::Snapshot& x = holdingSnapshots()[0];
-    (void)c.activate(x);
+    const tl::Snapshot x = holdingSnapshots()[0];
+    static tl::Snapshot live;  // x as a live stream: stamped, with sensor noise
+    test::liveSnapshot(x, dualArmCycle(), live);
+    (void)c.activate(live);
     tl::Command cmd;
     ControllerStatus st;
     (void)c.beginApproach(control::GraspSpec{});
-    for (int k = 0; k < 600; ++k) (void)c.step(x, cmd, st);
+    for (int k = 0; k < 600; ++k) {
+      test::liveSnapshot(x, ++dualArmCycle(), live);
+      (void)c.step(live, cmd, st);
+    }
     control::ObjectInertia object;
     object.mass_kg = 4.0;
     object.inertia_com_O_kgm2 = Vector3(0.08, 0.02, 0.08).asDiagonal();
     (void)c.closeGrasp(object, 0.3);
-    for (int k = 0; k < 400; ++k) (void)c.step(x, cmd, st);
+    for (int k = 0; k < 400; ++k) {
+      test::liveSnapshot(x, ++dualArmCycle(), live);
+      (void)c.step(live, cmd, st);
+    }
     ready = true;
   }
   return c;

@@ -1,12 +1,13 @@
 // Bare-metal proof image of the whole-body controller: configure, activate and 200 balancing
 // steps of the TORO-like BalanceController on a Cortex-M7 (qemu mps2-an500), no heap, no
 // exceptions; then the dual-arm task: approach (object and coupling compliances blended in),
-// grasp of a 4 kg object (its model ramped in), a load-share step to 0.25, release. The
-// snapshot is synthesised from the core model (tests/support/synthetic_sensors.hpp) as a
-// standing robot. Checks: every step returns kOk with a finite torque command, the QP's foot
-// forces carry the weight (m g, then (m + 4 kg) g, within 0.1 %), the right hand carries 25 %
-// of the object after the step, and no allocation path is ever reached (each would end the
-// run with "HEAP TRAP", heap_traps.cpp).
+// grasp of a 4 kg object (its model ramped in), a load-share step to 0.25, release. The snapshot is synthesised from the core model
+// (tests/support/synthetic_sensors.hpp) as a standing robot, delivered each step as a live
+// stream would (stamped as the producer's next cycle, with a few ULPs of sensor noise: the
+// controller rejects repeated snapshots and frozen sensors). Checks: every step returns kOk
+// with a finite torque command, the QP's foot forces carry the weight (m g, then (m + 4 kg) g,
+// within 0.1 %), the right hand carries 25 % of the object after the step, and no allocation
+// path is ever reached (each would end the run with "HEAP TRAP", heap_traps.cpp).
 //
 // Exit status: 0 ok, 1 a check failed, 2 configure/activate refused.
 #include <cmath>
@@ -21,8 +22,15 @@ namespace robot = wbc::toro_like;
 
 // Static storage: the controller is ~140 kB, far beyond a sensible stack.
 robot::BalanceController g_controller;
-robot::Snapshot g_snapshot;
+robot::Snapshot g_snapshot;  // the ideal sensors (the state to report)
+robot::Snapshot g_live;      // what the producer delivers in cycle g_cycle
+std::uint32_t g_cycle = 0;
 robot::Command g_command;
+
+wbc::Status stepOnce(wbc::ControllerStatus& status) {
+  wbc::test::liveSnapshot(g_snapshot, ++g_cycle, g_live);
+  return g_controller.step(g_live, g_command, status);
+}
 
 int fail(const char* why) {
   bm_puts("FAIL: ");
@@ -45,7 +53,8 @@ int main() {
     return 2;
   }
   g_snapshot = wbc::test::standingSnapshot(wbc::test::standingState());
-  if (g_controller.activate(g_snapshot) != wbc::Status::kOk) return 2;
+  wbc::test::liveSnapshot(g_snapshot, g_cycle, g_live);
+  if (g_controller.activate(g_live) != wbc::Status::kOk) return 2;
   bm_puts("sizeof(BalanceController)=");
   bm_put_u32(static_cast<uint32_t>(sizeof(robot::BalanceController)));
   bm_puts(" bytes (static)\n");
@@ -54,7 +63,7 @@ int main() {
   for (int k = 0; k < 200; ++k) {
     // A small torso-yaw wobble so that the steps differ.
     g_snapshot.joints.position_rad[robot::kTorsoYaw] = 0.01 * std::sin(0.05 * k);
-    if (g_controller.step(g_snapshot, g_command, status) != wbc::Status::kOk) return fail("step did not return kOk");
+    if (stepOnce(status) != wbc::Status::kOk) return fail("step did not return kOk");
     if (!g_command.torque_Nm.allFinite()) return fail("non-finite torque");
   }
   const auto& t = g_controller.telemetry();
@@ -78,13 +87,13 @@ int main() {
   object.inertia_com_O_kgm2 = wbc::Vector3(0.08, 0.02, 0.08).asDiagonal();
   if (!g_controller.beginApproach(wbc::control::GraspSpec{}).ok()) return fail("beginApproach refused");
   for (int k = 0; k < 60; ++k)
-    if (g_controller.step(g_snapshot, g_command, status) != wbc::Status::kOk) return fail("approach step not kOk");
+    if (stepOnce(status) != wbc::Status::kOk) return fail("approach step not kOk");
   if (!g_controller.closeGrasp(object, 0.05).ok()) return fail("closeGrasp refused");
   for (int k = 0; k < 60; ++k)
-    if (g_controller.step(g_snapshot, g_command, status) != wbc::Status::kOk) return fail("grasp step not kOk");
+    if (stepOnce(status) != wbc::Status::kOk) return fail("grasp step not kOk");
   if (!g_controller.setLoadShare(0.25, 0.0).ok()) return fail("setLoadShare refused");
   for (int k = 0; k < 20; ++k)
-    if (g_controller.step(g_snapshot, g_command, status) != wbc::Status::kOk) return fail("hold step not kOk");
+    if (stepOnce(status) != wbc::Status::kOk) return fail("hold step not kOk");
   if (!g_command.torque_Nm.allFinite()) return fail("non-finite torque (dual-arm)");
   const double fz2 = t.wrench_W[robot::kEeLeftFoot][2] + t.wrench_W[robot::kEeRightFoot][2];
   const double mg2 = mg + 4.0 * 9.81;
@@ -100,7 +109,7 @@ int main() {
   if (!(std::fabs(fr / (fr + fl) - 0.25) < 1e-6)) return fail("load share not 0.25");
   if (!g_controller.releaseGrasp(wbc::Vector3::Zero(), 0.05).ok()) return fail("releaseGrasp refused");
   for (int k = 0; k < 120; ++k)
-    if (g_controller.step(g_snapshot, g_command, status) != wbc::Status::kOk) return fail("release step not kOk");
+    if (stepOnce(status) != wbc::Status::kOk) return fail("release step not kOk");
   if (g_controller.dualArm().phase() != wbc::control::DualArmPhase::kFree) return fail("not back to free hands");
   bm_puts("controller: OK\n");
   return 0;

@@ -23,13 +23,29 @@ struct Rig {
   tl::BalanceController ctrl;
   tl::Command cmd;
   ControllerStatus status;
+  // Each step delivers x as the producer's next cycle (stamped, with sensor noise): the
+  // controller rejects repeated snapshots and frozen sensors.
+  std::uint32_t producer_cycle = 0;
+  tl::Snapshot live;
   Status activate(const tl::BalanceConfig& c, const tl::Snapshot& x) {
     ctrl.deactivate();  // SUBCASEs re-enter a test case with the same static rig
     const ConfigCheck check = ctrl.configure(toroModel(), c);
     if (!check.ok()) return Status::kInvalidConfig;
-    return ctrl.activate(x);
+    producer_cycle = 0;
+    liveSnapshot(x, producer_cycle, live);
+    return ctrl.activate(live);
   }
-  Status step(const tl::Snapshot& x) { return ctrl.step(x, cmd, status); }
+  Status step(const tl::Snapshot& x) {
+    liveSnapshot(x, ++producer_cycle, live);
+    return ctrl.step(live, cmd, status);
+  }
+  /// Delivers x exactly as given: its own sequence number, timestamp and values.
+  Status stepAs(const tl::Snapshot& x) { return ctrl.step(x, cmd, status); }
+  /// A frozen sensor stream: the last delivered values again, stamped as the next cycle.
+  Status stepFrozen() {
+    stamp(live, ++producer_cycle);
+    return ctrl.step(live, cmd, status);
+  }
 };
 
 }  // namespace
@@ -315,4 +331,262 @@ TEST_CASE("GIVEN an active controller WHEN steps run THEN nothing allocates") {
   CHECK(c.total() == 0);
   CHECK(c.eigen_guard_fired == 0);
   CHECK(rig.ctrl.safeMode());  // the bad input did reach the safe-mode path inside the guard
+}
+
+// ---- input freshness (issue 10 item 11) ------------------------------------------------------
+
+TEST_CASE("GIVEN a repeated or out-of-order snapshot WHEN stepping THEN it is flagged and held, the next fresh one is used, and 3 in a row latch safe mode") {
+  static Rig rig;
+  const tl::Snapshot good = standingSnapshot(standingState());
+  REQUIRE(rig.activate(testConfig(), good) == Status::kOk);
+  // The first step may reuse the activation snapshot (activate and step in the same cycle).
+  REQUIRE(rig.stepAs(rig.live) == Status::kOk);
+  CHECK(rig.status.fault_flags == 0u);
+  REQUIRE(rig.step(good) == Status::kOk);
+  CHECK((rig.status.fault_flags & kSnapshotRejectFlags) == 0u);
+  const tl::Snapshot last = rig.live;  // sequence 1
+  SUBCASE("the same snapshot again") {
+    CHECK(rig.stepAs(last) == Status::kOk);
+    CHECK((rig.status.fault_flags & kFlagSnapshotRepeated) != 0u);
+    CHECK((rig.status.fault_flags & kFlagSensorHeld) != 0u);
+    CHECK(rig.step(good) == Status::kOk);  // the next cycle is fresh: accepted
+    CHECK((rig.status.fault_flags & (kFlagSensorHeld | kSnapshotRejectFlags)) == 0u);
+    for (int k = 0; k < 2; ++k) CHECK(rig.stepAs(rig.live) == Status::kOk);
+    CHECK(rig.stepAs(rig.live) == Status::kSafeMode);  // the third repeat in a row
+    CHECK((rig.status.fault_flags & kFlagSnapshotRepeated) != 0u);
+  }
+  SUBCASE("an older sequence number, or an older timestamp") {
+    tl::Snapshot older = last;
+    older.sequence -= 1;
+    CHECK(rig.stepAs(older) == Status::kOk);
+    CHECK((rig.status.fault_flags & kFlagSnapshotOutOfOrder) != 0u);
+    CHECK(rig.step(good) == Status::kOk);  // the reference stayed at the newest: in order again
+    CHECK((rig.status.fault_flags & kSnapshotRejectFlags) == 0u);
+    tl::Snapshot back_in_time = rig.live;
+    back_in_time.sequence += 1;
+    back_in_time.timestamp_ns -= kSyntheticPeriodNs;
+    CHECK(rig.stepAs(back_in_time) == Status::kOk);
+    CHECK((rig.status.fault_flags & kFlagSnapshotOutOfOrder) != 0u);
+    CHECK(rig.stepAs(back_in_time) == Status::kOk);
+    CHECK(rig.stepAs(back_in_time) == Status::kSafeMode);
+  }
+  SUBCASE("a sequence number that wraps around is in order") {
+    tl::Snapshot x = rig.live;
+    x.sequence = 0xFFFFFFFFu;
+    x.timestamp_ns = 5 * kSyntheticPeriodNs;
+    rig.ctrl.deactivate();
+    REQUIRE(rig.ctrl.activate(x) == Status::kOk);
+    x.sequence = 0u;  // 0xFFFFFFFF + 1
+    x.timestamp_ns += kSyntheticPeriodNs;
+    CHECK(rig.stepAs(x) == Status::kOk);
+    CHECK((rig.status.fault_flags & kSnapshotRejectFlags) == 0u);
+  }
+  CHECK(rig.status.cycle > 0u);
+}
+
+TEST_CASE("GIVEN an implausible time step WHEN stepping THEN a time jump, a frozen or racing clock is flagged and held, within the configured tolerance nothing is") {
+  static Rig rig;
+  const tl::Snapshot good = standingSnapshot(standingState());
+  tl::BalanceConfig c = testConfig();
+  REQUIRE(c.safety.time_step_tolerance == doctest::Approx(0.5));
+  REQUIRE(rig.activate(c, good) == Status::kOk);
+  REQUIRE(rig.step(good) == Status::kOk);
+  const auto next = [&](std::int64_t dt_ns) {
+    tl::Snapshot x = rig.live;
+    x.sequence += 1;
+    x.timestamp_ns = static_cast<std::uint64_t>(static_cast<std::int64_t>(x.timestamp_ns) + dt_ns);
+    x.imu.angular_velocity_imu_rad_s[1] += 1e-12 * static_cast<double>(x.sequence % 7);  // live values
+    rig.live = x;
+    return rig.stepAs(x);
+  };
+  CHECK(next(1000000) == Status::kOk);
+  CHECK((rig.status.fault_flags & kSnapshotRejectFlags) == 0u);
+  CHECK(next(1400000) == Status::kOk);  // 1.4 ms: inside 1 ms +- 50 %
+  CHECK(next(600000) == Status::kOk);
+  CHECK((rig.status.fault_flags & kSnapshotRejectFlags) == 0u);
+  CHECK(next(10000000) == Status::kOk);  // a 10 ms jump
+  CHECK((rig.status.fault_flags & kFlagSnapshotTimeStep) != 0u);
+  CHECK((rig.status.fault_flags & kFlagSensorHeld) != 0u);
+  CHECK(next(1000000) == Status::kOk);  // back to the period: accepted at once
+  CHECK((rig.status.fault_flags & kSnapshotRejectFlags) == 0u);
+  CHECK(next(300000) == Status::kOk);   // racing clock
+  CHECK((rig.status.fault_flags & kFlagSnapshotTimeStep) != 0u);
+  CHECK(next(1000000) == Status::kOk);
+  // A frozen clock: the counter advances, the time does not. 3 cycles in a row: safe mode.
+  CHECK(next(0) == Status::kOk);
+  CHECK((rig.status.fault_flags & kFlagSnapshotTimeStep) != 0u);
+  CHECK(next(0) == Status::kOk);
+  CHECK(next(0) == Status::kSafeMode);
+
+  static Rig loose;
+  c.safety.time_step_tolerance = 0.95;  // e.g. a non-RT kernel's wake-up jitter
+  REQUIRE(loose.activate(c, good) == Status::kOk);
+  tl::Snapshot x = loose.live;
+  for (const std::int64_t dt : {1900000, 100000, 1000000}) {
+    x.sequence += 1;
+    x.timestamp_ns += static_cast<std::uint64_t>(dt);
+    x.imu.angular_velocity_imu_rad_s[1] += 1e-12;
+    CHECK(loose.stepAs(x) == Status::kOk);
+    CHECK((loose.status.fault_flags & kSnapshotRejectFlags) == 0u);
+  }
+}
+
+TEST_CASE("GIVEN a sensor frozen while its counter advances WHEN it stays bit-identical for stuck_cycles snapshots THEN kFlagSensorStuck, 2 held cycles, then safe mode") {
+  static Rig rig;
+  const tl::Snapshot good = standingSnapshot(standingState());
+  const tl::BalanceConfig c = testConfig();
+  const int n = c.safety.stuck_cycles;
+  REQUIRE(n == 50);
+  REQUIRE(rig.activate(c, good) == Status::kOk);
+  for (int k = 0; k < 10; ++k) REQUIRE(rig.step(good) == Status::kOk);
+  // Measures the cycles from the freeze to the first flag and to safe mode.
+  const auto measure = [&](auto&& deliver) {
+    int first_flag = -1, safe = -1;
+    for (int k = 1; k <= n + 10 && safe < 0; ++k) {
+      const Status st = deliver();
+      if (first_flag < 0 && (rig.status.fault_flags & kFlagSensorStuck) != 0u) first_flag = k;
+      if (st == Status::kSafeMode) safe = k;
+    }
+    return std::make_pair(first_flag, safe);
+  };
+  SUBCASE("the whole snapshot frozen (a producer re-sending old data)") {
+    const auto [flag, safe] = measure([&] { return rig.stepFrozen(); });
+    CHECK(flag == n);      // the n-th repeat of the last value
+    CHECK(safe == n + 2);  // after the 2-cycle hold
+  }
+  SUBCASE("the gyro alone") {
+    const Vector3 frozen = rig.live.imu.angular_velocity_imu_rad_s;
+    const auto [flag, safe] = measure([&] {
+      liveSnapshot(good, ++rig.producer_cycle, rig.live);
+      rig.live.imu.angular_velocity_imu_rad_s = frozen;
+      return rig.stepAs(rig.live);
+    });
+    CHECK(flag == n);
+    CHECK(safe == n + 2);
+  }
+  SUBCASE("the left foot's F/T in stance") {
+    const Vector6 frozen = rig.live.force_torque[0].wrench_sensor;
+    const auto [flag, safe] = measure([&] {
+      liveSnapshot(good, ++rig.producer_cycle, rig.live);
+      rig.live.force_torque[0].wrench_sensor = frozen;
+      return rig.stepAs(rig.live);
+    });
+    CHECK(flag == n);
+    CHECK(safe == n + 2);
+  }
+  SUBCASE("the accelerometer, with it not watched or the check off: nothing") {
+    for (const bool off : {false, true}) {
+      tl::BalanceConfig d = c;
+      if (off) d.safety.stuck_cycles = 0;
+      else d.safety.stuck_channels = kStuckGyro | kStuckForceTorque;
+      REQUIRE(rig.activate(d, good) == Status::kOk);
+      const Vector3 frozen = rig.live.imu.linear_acceleration_imu_m_s2;
+      const auto [flag, safe] = measure([&] {
+        liveSnapshot(good, ++rig.producer_cycle, rig.live);
+        rig.live.imu.linear_acceleration_imu_m_s2 = frozen;
+        return rig.stepAs(rig.live);
+      });
+      CHECK(flag == -1);
+      CHECK(safe == -1);
+    }
+  }
+  SUBCASE("a noisy stream never trips it") {
+    const auto [flag, safe] = measure([&] { return rig.step(good); });
+    CHECK(flag == -1);
+    CHECK(safe == -1);
+  }
+}
+
+TEST_CASE("GIVEN a lifted foot whose F/T reads an exact zero WHEN it stays so for many cycles THEN it is not taken for a stuck sensor") {
+  static Rig rig;
+  const tl::RobotState s = standingState();
+  const tl::Snapshot two_feet = standingSnapshot(s);
+  REQUIRE(rig.activate(testConfig(), two_feet) == Status::kOk);
+  REQUIRE(rig.ctrl.requestLiftOff(tl::kEeRightFoot, 0.02));
+  Vector6 all = Vector6::Zero();
+  all[2] = toroModel().total_mass_kg * 9.81;
+  const tl::Snapshot one_foot = synthesizeSnapshot(s, all, Vector6::Zero());
+  std::uint32_t seen = 0;
+  for (int k = 0; k < 200; ++k) {
+    liveSnapshot(k < 30 ? two_feet : one_foot, ++rig.producer_cycle, rig.live);
+    if (k >= 30) rig.live.force_torque[1].wrench_sensor.setZero();  // an ideal, unloaded sensor
+    REQUIRE(rig.stepAs(rig.live) == Status::kOk);
+    seen |= rig.status.fault_flags;
+  }
+  CHECK(rig.ctrl.role(tl::kEeRightFoot) == EndEffectorRole::kInteraction);
+  CHECK((seen & kSnapshotRejectFlags) == 0u);
+}
+
+TEST_CASE("GIVEN an implausible joint torque or temperature WHEN stepping THEN it is flagged and held for 2 cycles, then safe mode") {
+  static Rig rig;
+  const tl::Snapshot good = standingSnapshot(standingState());
+  const tl::BalanceConfig c = testConfig();
+  REQUIRE(rig.activate(c, good) == Status::kOk);
+  REQUIRE(rig.step(good) == Status::kOk);
+  const double effort = toroModel().limits[3].torque_max_Nm;
+  tl::Snapshot bad = good;
+  std::uint32_t flag = 0;
+  SUBCASE("torque beyond 2 x the effort limit") {
+    bad.joints.torque_Nm[3] = -2.01 * effort;
+    flag = kFlagJointTorqueImplausible;
+  }
+  SUBCASE("over-temperature") {
+    bad.joints.temperature_degC[7] = 91.0f;
+    flag = kFlagJointTemperature;
+  }
+  SUBCASE("a temperature below the minimum (a broken sensor)") {
+    bad.joints.temperature_degC[7] = -25.0f;
+    flag = kFlagJointTemperature;
+  }
+  SUBCASE("a NaN temperature") {
+    bad.joints.temperature_degC[0] = std::nanf("");
+    flag = kFlagJointTemperature;
+  }
+  CHECK(rig.step(bad) == Status::kOk);
+  CHECK((rig.status.fault_flags & flag) != 0u);
+  CHECK((rig.status.fault_flags & kFlagSensorHeld) != 0u);
+  CHECK(rig.step(bad) == Status::kOk);
+  CHECK(rig.step(bad) == Status::kSafeMode);
+  CHECK((rig.status.fault_flags & flag) != 0u);
+
+  // Inside the limits (1.9 x effort, 89 degC) nothing is flagged; the limits are configuration.
+  static Rig ok;
+  tl::BalanceConfig hot = c;
+  hot.safety.max_joint_temperature_degC = 120.0;
+  REQUIRE(ok.activate(hot, good) == Status::kOk);
+  tl::Snapshot near = good;
+  near.joints.torque_Nm[3] = 1.9 * effort;
+  near.joints.temperature_degC[7] = 110.0f;
+  for (int k = 0; k < 5; ++k) {
+    CHECK(ok.step(near) == Status::kOk);
+    CHECK((ok.status.fault_flags & kSnapshotRejectFlags) == 0u);
+  }
+  // An implausible activation snapshot is refused.
+  static tl::BalanceController fresh;
+  REQUIRE(fresh.configure(toroModel(), c).ok());
+  bad = good;
+  bad.joints.temperature_degC[2] = 95.0f;
+  CHECK(fresh.activate(bad) == Status::kNonFiniteInput);
+}
+
+TEST_CASE("GIVEN invalid freshness settings WHEN configured THEN each is refused with kBadSafety") {
+  static tl::BalanceController ctrl;
+  const auto refused = [&](auto&& change) {
+    tl::BalanceConfig c = tl::defaultBalanceConfig();
+    change(c.safety);
+    return ctrl.configure(toroModel(), c).error == ConfigError::kBadSafety;
+  };
+  CHECK(refused([](SafetyConfig& s) { s.time_step_tolerance = 0.0; }));
+  CHECK(refused([](SafetyConfig& s) { s.time_step_tolerance = 1.0; }));
+  CHECK(refused([](SafetyConfig& s) { s.time_step_tolerance = std::nan(""); }));
+  CHECK(refused([](SafetyConfig& s) { s.stuck_cycles = 1; }));
+  CHECK(refused([](SafetyConfig& s) { s.stuck_cycles = -3; }));
+  CHECK(refused([](SafetyConfig& s) { s.stuck_channels = 1u << 9; }));
+  CHECK(refused([](SafetyConfig& s) { s.joint_torque_scale = 0.9; }));
+  CHECK(refused([](SafetyConfig& s) { s.joint_torque_scale = std::numeric_limits<double>::infinity(); }));
+  CHECK(refused([](SafetyConfig& s) { s.max_joint_temperature_degC = std::nan(""); }));
+  CHECK(refused([](SafetyConfig& s) { s.min_joint_temperature_degC = 100.0; }));
+  CHECK_FALSE(refused([](SafetyConfig& s) { s.stuck_cycles = 0; }));  // 0 = off
+  CHECK_FALSE(refused([](SafetyConfig& s) { s.stuck_channels = kStuckAllChannels; }));
+  CHECK(std::string(describe(ConfigError::kBadSafety)).find("stuck_cycles") != std::string::npos);
 }

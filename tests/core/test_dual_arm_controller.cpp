@@ -28,12 +28,21 @@ struct Rig {
   tl::BalanceController ctrl;
   tl::Command cmd;
   ControllerStatus status;
+  // Each step delivers x as the producer's next cycle (stamped, with sensor noise): the
+  // controller rejects repeated snapshots and frozen sensors.
+  std::uint32_t producer_cycle = 0;
+  tl::Snapshot live;
   Status activate(const tl::BalanceConfig& c, const tl::Snapshot& x) {
     ctrl.deactivate();
     if (!ctrl.configure(toroModel(), c).ok()) return Status::kInvalidConfig;
-    return ctrl.activate(x);
+    producer_cycle = 0;
+    liveSnapshot(x, producer_cycle, live);
+    return ctrl.activate(live);
   }
-  Status step(const tl::Snapshot& x) { return ctrl.step(x, cmd, status); }
+  Status step(const tl::Snapshot& x) {
+    liveSnapshot(x, ++producer_cycle, live);
+    return ctrl.step(live, cmd, status);
+  }
   /// Steps n cycles; returns the largest per-step change of any joint torque.
   double run(const tl::Snapshot& x, int n) {
     double worst = 0.0;

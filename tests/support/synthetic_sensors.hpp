@@ -59,6 +59,33 @@ inline tl::Snapshot synthesizeSnapshot(const tl::RobotState& state, const Vector
   return x;
 }
 
+/// Producer cycles of the stamped snapshots are this far apart: the TORO-like control period.
+constexpr std::uint64_t kSyntheticPeriodNs = 1000000;
+
+/// Stamps x as the producer's cycle k: sequence k, timestamp k periods on. The controller
+/// rejects a repeated, out-of-order or mistimed snapshot (input_freshness.hpp), so a loop that
+/// feeds the same snapshot object again must stamp it as a new cycle each time.
+inline void stamp(tl::Snapshot& x, std::uint32_t k) {
+  x.sequence = k;
+  x.timestamp_ns = static_cast<std::uint64_t>(k) * kSyntheticPeriodNs;
+}
+
+/// The ideal snapshot as a live sensor stream delivers it at producer cycle k: stamped, and
+/// with the noise every real analogue sensor has, here a dither of a few ULPs on one value of
+/// the gyro, the accelerometer and each F/T sensor on odd cycles. Without it the readings are
+/// bit-identical cycle after cycle, which the stuck-sensor check (SafetyConfig::stuck_cycles)
+/// rightly takes for a frozen sensor. The dither changes no result beyond ~1e-15 relative.
+inline void liveSnapshot(const tl::Snapshot& ideal, std::uint32_t k, tl::Snapshot& out) {
+  out = ideal;
+  stamp(out, k);
+  if ((k & 1u) == 0u) return;
+  // (|v| + 1) 4.5e-16 is more than half an ULP of v: the sum always rounds to another double.
+  const auto nudge = [](double& v) { v += ((v < 0.0 ? -v : v) + 1.0) * 4.5e-16; };
+  nudge(out.imu.angular_velocity_imu_rad_s[0]);
+  nudge(out.imu.linear_acceleration_imu_m_s2[0]);
+  for (ForceTorqueMeasurement& ft : out.force_torque) nudge(ft.wrench_sensor[0]);
+}
+
 /// Standing snapshot with the weight split evenly under the soles.
 inline tl::Snapshot standingSnapshot(const tl::RobotState& s) {
   const double half = 0.5 * syntheticModel().total_mass_kg * 9.81;

@@ -37,6 +37,19 @@ struct EndEffectorConfig {
   int force_torque_frame = -1;   ///< frame in which that sensor reports (its origin = moment point)
 };
 
+/// Channels of the stuck-sensor check (SafetyConfig::stuck_channels, a bit set). A watched
+/// channel is stuck when every one of its values is bit-identical to the previous snapshot's
+/// for SafetyConfig::stuck_cycles snapshots in a row: real analogue sensors always carry noise,
+/// so an unchanging reading means a frozen sensor or a producer re-sending old data.
+enum StuckChannel : std::uint32_t {
+  kStuckGyro = 1u << 0,            ///< IMU angular velocity (3 values)
+  kStuckAccelerometer = 1u << 1,   ///< IMU specific force (3 values)
+  kStuckForceTorque = 1u << 2,     ///< the F/T wrench (6 values) of each end-effector in stance
+  kStuckImuOrientation = 1u << 3,  ///< the IMU filter's quaternion (off by default: may be quantised)
+  kStuckJointTorque = 1u << 4,     ///< all NJ joint torques at once (off by default: quantised on the bus)
+  kStuckAllChannels = (1u << 5) - 1u,
+};
+
 /// Conditions under which the latched safe mode (joint damping with a torque cap) takes over.
 struct SafetyConfig {
   double max_tilt_rad = 0.6;                ///< hip tilt from upright that counts as a fall
@@ -53,6 +66,20 @@ struct SafetyConfig {
   double max_acceleration_m_s2 = 200.0;     ///< accelerometer
   double safe_damping_Nms_rad = 5.0;        ///< damping of the safe mode
   double safe_torque_cap_Nm = 20.0;         ///< torque cap of the safe mode
+  // ---- input freshness and plausibility (acceptSnapshot; the same hold, then safe mode) ----
+  /// Time step between consecutive snapshots (timestamp_ns) must lie within control_period_s
+  /// * (1 +- this), in (0, 1): a time jump, a frozen or racing clock, a skipped sample.
+  double time_step_tolerance = 0.5;
+  /// Snapshots in a row with a watched channel bit-identical to the previous one: stuck (0 =
+  /// off, else >= 2). Must exceed the control rate / the slowest watched sensor's sample rate
+  /// (a 250 Hz IMU repeats each sample 4 times at 1 kHz) plus the drivers' hold budget.
+  int stuck_cycles = 50;
+  std::uint32_t stuck_channels = kStuckGyro | kStuckAccelerometer | kStuckForceTorque;  ///< StuckChannel bits
+  /// |measured joint torque| > scale * URDF effort: implausible (a glitch detector, like
+  /// joint_velocity_scale; an impact can exceed the rated effort briefly, not twice). >= 1.
+  double joint_torque_scale = 2.0;
+  double max_joint_temperature_degC = 90.0;   ///< a joint reporting more: over-temperature
+  double min_joint_temperature_degC = -20.0;  ///< a joint reporting less: broken sensor
 };
 
 /// Weights of the wrench distribution QP (controller-spec): |Ad^T F - W|_Q^2 + |F - F_ref|_R^2.
@@ -215,6 +242,11 @@ ConfigCheck validateConfig(const Model<NJ, NF>& model, const BalanceConfig<NJ, N
       !positive(s.joint_velocity_scale) || !positive(s.max_force_N) || !positive(s.max_moment_Nm) ||
       !positive(s.max_angular_velocity_rad_s) || !positive(s.max_acceleration_m_s2) ||
       !std::isfinite(s.safe_damping_Nms_rad) || s.safe_damping_Nms_rad < 0.0 || !positive(s.safe_torque_cap_Nm))
+    return {ConfigError::kBadSafety, -1};
+  if (!positive(s.time_step_tolerance) || s.time_step_tolerance >= 1.0 || s.stuck_cycles < 0 || s.stuck_cycles == 1 ||
+      (s.stuck_channels & ~static_cast<std::uint32_t>(kStuckAllChannels)) != 0u || !std::isfinite(s.joint_torque_scale) ||
+      s.joint_torque_scale < 1.0 || !std::isfinite(s.max_joint_temperature_degC) ||
+      !std::isfinite(s.min_joint_temperature_degC) || s.min_joint_temperature_degC >= s.max_joint_temperature_degC)
     return {ConfigError::kBadSafety, -1};
   if (!positive(c.control_period_s) || !positive(c.gain_ramp_s) || !positive(c.setpoint_move_s))
     return {ConfigError::kBadTiming, -1};

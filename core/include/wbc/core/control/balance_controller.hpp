@@ -27,6 +27,7 @@
 #include "wbc/core/control/compliance.hpp"
 #include "wbc/core/control/dual_arm.hpp"
 #include "wbc/core/control/feedforward.hpp"
+#include "wbc/core/control/input_freshness.hpp"
 #include "wbc/core/control/reference.hpp"
 #include "wbc/core/control/safety.hpp"
 #include "wbc/core/control/state_estimator.hpp"
@@ -108,6 +109,7 @@ class BalanceController {
     dual_arm_.reset();
     tau_last_ = first.joints.torque_Nm;
     last_good_ = first;
+    freshness_.reset(first);  // the activation snapshot is the first reference
     held_cycles_ = 0;
     fall_cycles_ = 0;
     safe_mode_ = false;
@@ -301,10 +303,18 @@ class BalanceController {
     return status.status;
   }
 
-  /// 1. Plausibility: the snapshot, or the last good one for sensor_hold_cycles; nullptr once
-  /// the latched safe mode has taken over.
+  /// 1. Plausibility and freshness (input_freshness.hpp): the snapshot, or the last good one
+  /// for sensor_hold_cycles; nullptr once the latched safe mode has taken over.
   const Snapshot* acceptSnapshot(const Snapshot& sensors) {
-    const std::uint32_t sensor_flags = checkSnapshot<NJ, NF, NFT>(*model_, config_.safety, sensors, ft_used_);
+    // The F/T sensors of the end-effectors in stance last cycle are watched for a stuck value.
+    std::array<bool, NFT> watch_ft{};
+    for (int i = 0; i < NE; ++i) {
+      const auto ii = static_cast<std::size_t>(i);
+      const int ft = config_.end_effectors[ii].force_torque_sensor;
+      if (ft >= 0 && role_[ii] == EndEffectorRole::kBalancing && cyc_.info.in_stance[ii]) watch_ft[static_cast<std::size_t>(ft)] = true;
+    }
+    const std::uint32_t sensor_flags = checkSnapshot<NJ, NF, NFT>(*model_, config_.safety, sensors, ft_used_) |
+                                       freshness_.check(config_.safety, config_.control_period_s, sensors, watch_ft);
     cyc_.flags |= sensor_flags;
     if (sensor_flags == 0u) {
       last_good_ = sensors;
@@ -709,6 +719,7 @@ class BalanceController {
   VectorN<NJ> torque_limit_ = VectorN<NJ>::Zero();
   VectorN<NJ> tau_last_ = VectorN<NJ>::Zero();
   Snapshot last_good_{};
+  FreshnessMonitor<NJ, NFT> freshness_{};
   int held_cycles_ = 0, fall_cycles_ = 0;
   double time_s_ = 0.0;
   std::uint32_t cycle_ = 0;

@@ -33,9 +33,23 @@ enum ControllerFlag : std::uint32_t {
   kFlagGraspLost = 1u << 17,         ///< latched until the next approach: the hands left their band
   kFlagHandWrenchLimited = 1u << 18, ///< a hand wrench of eq. (14) was clamped
   kFlagFeedforwardFaded = 1u << 19,  ///< near an arm singularity: feedforward faded ([J; Z] pivots)
+  // Input freshness and plausibility (this cycle; each holds the last good snapshot like the
+  // kFlagSensor* bits above, then the latched safe mode takes over).
+  kFlagSnapshotRepeated = 1u << 20,      ///< the previous snapshot's sequence number again
+  kFlagSnapshotOutOfOrder = 1u << 21,    ///< sequence or timestamp older than the previous snapshot's
+  kFlagSnapshotTimeStep = 1u << 22,      ///< time step outside control_period_s * (1 +- tolerance)
+  kFlagSensorStuck = 1u << 23,           ///< a watched channel bit-identical for stuck_cycles snapshots
+  kFlagJointTorqueImplausible = 1u << 24,  ///< |measured joint torque| beyond scale x URDF effort
+  kFlagJointTemperature = 1u << 25,      ///< a joint temperature outside its limits, or not finite
 };
 
-/// Plausibility of one snapshot: returns the kFlagSensor* bits (0 = usable).
+/// Every flag that makes a snapshot unusable (it is replaced by the last good one, then safe mode).
+constexpr std::uint32_t kSnapshotRejectFlags = kFlagSensorNonFinite | kFlagSensorOutOfRange | kFlagSensorUnhealthy |
+                                               kFlagSnapshotRepeated | kFlagSnapshotOutOfOrder | kFlagSnapshotTimeStep |
+                                               kFlagSensorStuck | kFlagJointTorqueImplausible | kFlagJointTemperature;
+
+/// Plausibility of one snapshot on its own (no history; input_freshness.hpp compares it with
+/// the previous one): returns the kFlagSensor* and kFlagJoint* bits (0 = usable).
 template <int NJ, int NF, int NFT>
 std::uint32_t checkSnapshot(const Model<NJ, NF>& model, const SafetyConfig& s, const SensorSnapshot<NJ, NFT>& x,
                             const std::array<bool, NFT>& ft_used) {
@@ -51,6 +65,10 @@ std::uint32_t checkSnapshot(const Model<NJ, NF>& model, const SafetyConfig& s, c
       flags |= kFlagSensorOutOfRange;
     const ChannelHealth h = j.health[static_cast<std::size_t>(k)];
     if (h != ChannelHealth::kOk && h != ChannelHealth::kHeld) flags |= kFlagSensorUnhealthy;
+    if (std::abs(j.torque_Nm[k]) > s.joint_torque_scale * lim.torque_max_Nm) flags |= kFlagJointTorqueImplausible;
+    const double temperature_degC = static_cast<double>(j.temperature_degC[static_cast<std::size_t>(k)]);
+    if (!(temperature_degC >= s.min_joint_temperature_degC && temperature_degC <= s.max_joint_temperature_degC))
+      flags |= kFlagJointTemperature;  // written so that a NaN fails it too
   }
   const ImuMeasurement& imu = x.imu;
   if (!imu.orientation_W_imu.coeffs().allFinite() || !imu.angular_velocity_imu_rad_s.allFinite() ||
