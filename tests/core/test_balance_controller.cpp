@@ -590,3 +590,105 @@ TEST_CASE("GIVEN invalid freshness settings WHEN configured THEN each is refused
   CHECK_FALSE(refused([](SafetyConfig& s) { s.stuck_channels = kStuckAllChannels; }));
   CHECK(std::string(describe(ConfigError::kBadSafety)).find("stuck_cycles") != std::string::npos);
 }
+
+// ---- no-allocation coverage of every safety and fallback path (issue 10 item 15) -------------
+
+namespace {
+/// Runs fn with Eigen's malloc guard armed and returns what the counters saw meanwhile.
+template <typename Fn>
+AllocationCounts guarded(Fn&& fn) {
+  resetAllocationCounts();
+  Eigen::internal::set_is_malloc_allowed(false);
+  fn();
+  Eigen::internal::set_is_malloc_allowed(true);
+  return allocationCounts();
+}
+}  // namespace
+
+TEST_CASE("GIVEN each fallback and safety path WHEN it runs under the allocation guard THEN its flag is seen inside the guarded run and nothing allocates") {
+  static Rig rig;
+  const tl::RobotState s = standingState();
+  const tl::Snapshot good = standingSnapshot(s);
+  tl::RobotState tilted_state = s;
+  tilted_state.base_orientation_W = Quaternion(Eigen::AngleAxisd(0.8, Vector3::UnitX()));
+  const tl::Snapshot tilted = standingSnapshot(tilted_state);
+  const int stuck_n = testConfig().safety.stuck_cycles;
+  const int fall_n = testConfig().safety.fall_confirm_cycles;
+  // Everything the guarded runs touch is prepared outside the guard.
+  tl::Snapshot out_of_range = good, hot = good, torque = good, scratch;
+  out_of_range.joints.position_rad[3] = 5.0;
+  hot.joints.temperature_degC[4] = 150.0f;
+  torque.joints.torque_Nm[0] = 3.0 * toroModel().limits[0].torque_max_Nm;
+  tl::BalanceConfig qp_budget = testConfig();
+  qp_budget.distribution.qp.max_iterations = 1;  // the QP cannot finish: its fallback answers
+  tl::BalanceConfig clamp = testConfig();
+  clamp.torque_limit_scale = 0.05;
+
+  struct Path {
+    const char* name;
+    const tl::BalanceConfig* config;
+    std::uint32_t flag;
+    bool ends_in_safe_mode;
+  };
+  const tl::BalanceConfig plain = testConfig();
+  const std::array<Path, 10> paths = {{
+      {"QP iteration limit: fallback wrenches", &qp_budget, kFlagQpDegraded, false},
+      {"torque clamp", &clamp, kFlagTorqueLimited, false},
+      {"out-of-range joint: held, then safe mode", &plain, kFlagSensorOutOfRange, true},
+      {"fall detector", &plain, kFlagFallDetected, true},
+      {"repeated snapshot", &plain, kFlagSnapshotRepeated, true},
+      {"out-of-order snapshot", &plain, kFlagSnapshotOutOfOrder, true},
+      {"time jump", &plain, kFlagSnapshotTimeStep, true},
+      {"stuck sensor", &plain, kFlagSensorStuck, true},
+      {"implausible joint torque", &plain, kFlagJointTorqueImplausible, true},
+      {"joint over-temperature", &plain, kFlagJointTemperature, true},
+  }};
+  // Path i's steps; every step's flags are or-ed into `seen` (plain integers: no allocation).
+  std::uint32_t seen = 0;
+  const auto step = [&](Status st) {
+    (void)st;
+    seen |= rig.status.fault_flags;
+  };
+  const auto run = [&](std::size_t i) {
+    switch (i) {
+      case 0:
+        (void)rig.ctrl.setComTrajectory(rig.ctrl.telemetry().com_W + Vector3(0.3, 0.2, 0.0), Vector3::Zero(), Vector3::Zero());
+        for (int k = 0; k < 5; ++k) step(rig.step(good));
+        break;
+      case 1: for (int k = 0; k < 5; ++k) step(rig.step(good)); break;
+      case 2: for (int k = 0; k < 4; ++k) step(rig.step(out_of_range)); break;
+      case 3: for (int k = 0; k < fall_n + 1; ++k) step(rig.step(tilted)); break;
+      case 4: for (int k = 0; k < 3; ++k) step(rig.stepAs(rig.live)); break;
+      case 5:
+        scratch = rig.live;
+        scratch.sequence -= 1;
+        for (int k = 0; k < 3; ++k) step(rig.stepAs(scratch));
+        break;
+      case 6:
+        for (int k = 0; k < 3; ++k) {
+          rig.producer_cycle += 20;  // 20 ms between snapshots
+          step(rig.step(good));
+        }
+        break;
+      case 7: for (int k = 0; k < stuck_n + 2; ++k) step(rig.stepFrozen()); break;
+      case 8: for (int k = 0; k < 3; ++k) step(rig.step(torque)); break;
+      default: for (int k = 0; k < 3; ++k) step(rig.step(hot)); break;
+    }
+  };
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    const Path& p = paths[i];
+    INFO(p.name);
+    REQUIRE(rig.activate(*p.config, good) == Status::kOk);
+    REQUIRE(rig.step(good) == Status::kOk);  // warm-up outside the guard
+    seen = 0;
+    bool safe = false;
+    const AllocationCounts c = guarded([&] {
+      run(i);
+      safe = rig.ctrl.safeMode();
+    });
+    CHECK(c.total() == 0);
+    CHECK(c.eigen_guard_fired == 0);
+    CHECK((seen & p.flag) != 0u);  // the path was reached inside the guarded run
+    CHECK(safe == p.ends_in_safe_mode);
+  }
+}
