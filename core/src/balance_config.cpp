@@ -23,6 +23,8 @@ const char* describe(ConfigError error) {
     case ConfigError::kBadTiming: return "control period, ramp or move duration not positive";
     case ConfigError::kBadLimits: return "torque limit scale, torque rate limit, contact threshold or a URDF effort limit not positive";
     case ConfigError::kBadWeights: return "QP weights not positive or QP configuration invalid";
+    case ConfigError::kCommandRefused:
+      return "runtime command refused: argument not finite or out of range, unknown end-effector, wrong role, or the last balancing one";
     case ConfigError::kBadDualArmHands: return "dual_arm.right_hand/left_hand: not two distinct interaction end-effectors (or no dual-arm task configured)";
     case ConfigError::kBadLoadShare: return "dual_arm load share gamma not in [0, 1] or not finite";
     case ConfigError::kBadObjectGains: return "dual_arm.object or dual_arm.coupling: a stiffness or damping is negative or not finite";

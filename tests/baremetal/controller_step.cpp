@@ -1,7 +1,9 @@
 // Bare-metal proof image of the whole-body controller: configure, activate and 200 balancing
 // steps of the TORO-like BalanceController on a Cortex-M7 (qemu mps2-an500), no heap, no
-// exceptions; then the dual-arm task: approach (object and coupling compliances blended in),
-// grasp of a 4 kg object (its model ramped in), a load-share step to 0.25, release. The snapshot is synthesised from the core model
+// exceptions; two runtime commands through the lock-free ControllerMailbox (one applied, one
+// refused and its result reported); then the dual-arm task: approach (object and coupling
+// compliances blended in), grasp of a 4 kg object (its model ramped in), a load-share step to
+// 0.25, release. The snapshot is synthesised from the core model
 // (tests/support/synthetic_sensors.hpp) as a standing robot, delivered each step as a live
 // stream would (stamped as the producer's next cycle, with a few ULPs of sensor noise: the
 // controller rejects repeated snapshots and frozen sensors). Checks: every step returns kOk
@@ -15,6 +17,7 @@
 
 #include "../support/synthetic_sensors.hpp"
 #include "bm_runtime.h"
+#include "wbc/core/control/controller_mailbox.hpp"
 
 namespace {
 
@@ -26,6 +29,9 @@ robot::Snapshot g_snapshot;  // the ideal sensors (the state to report)
 robot::Snapshot g_live;      // what the producer delivers in cycle g_cycle
 std::uint32_t g_cycle = 0;
 robot::Command g_command;
+// Runtime commands through the lock-free mailbox: its std::atomic<uint32_t> operations must
+// compile to LDREX/STREX here, with no libatomic (the link would fail otherwise).
+wbc::control::ControllerMailbox<robot::BalanceController, 4> g_mailbox;
 
 wbc::Status stepOnce(wbc::ControllerStatus& status) {
   wbc::test::liveSnapshot(g_snapshot, ++g_cycle, g_live);
@@ -80,6 +86,19 @@ int main() {
   bm_puts("\n");
   if (!(std::fabs(fz - mg) < 1e-3 * mg)) return fail("foot forces do not carry the weight");
   if (t.qp_status != wbc::qp::QpStatus::kOptimal) return fail("QP not optimal");
+
+  // ---- a command through the mailbox, and a refused one whose result comes back ----
+  const wbc::control::PostResult hold = g_mailbox.setComSetpoint(t.com_desired_W, 0.5);
+  const wbc::control::PostResult bad = g_mailbox.moveEndEffector(99, wbc::Vector3::Zero(), 0.5);
+  if (!hold.ok() || !bad.ok()) return fail("mailbox post refused");
+  if (g_mailbox.apply(g_controller) != 2) return fail("mailbox apply");
+  if (stepOnce(status) != wbc::Status::kOk) return fail("step after the mailbox not kOk");
+  wbc::control::CommandResult r;
+  if (g_mailbox.result(hold.ticket, r) != wbc::control::MailboxStatus::kOk || !r.check.ok()) return fail("mailbox result");
+  if (g_mailbox.result(bad.ticket, r) != wbc::control::MailboxStatus::kOk ||
+      r.check.error != wbc::control::ConfigError::kCommandRefused || g_mailbox.refused() != 1u)
+    return fail("mailbox refusal not reported");
+  bm_puts("mailbox: 2 applied, 1 refused and reported\n");
 
   // ---- the dual-arm task ----
   wbc::control::ObjectInertia object;

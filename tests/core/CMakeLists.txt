@@ -33,3 +33,12 @@ wbc_add_core_test(test_dual_arm_compliance test_dual_arm_compliance.cpp)
 wbc_add_core_test(test_dual_arm_feedforward test_dual_arm_feedforward.cpp)
 wbc_add_core_test(test_dual_arm_controller test_dual_arm_controller.cpp alloc_counter.cpp)
 target_compile_options(test_dual_arm_controller PRIVATE -include ${CMAKE_CURRENT_SOURCE_DIR}/eigen_assert_hook.hpp)
+
+# Runtime commands from another thread (issue 10 item 14): the lock-free controller mailbox,
+# with a producer thread posting while the consumer steps. Labelled tsan too: the host-tsan
+# preset builds and runs only this test under ThreadSanitizer (no allocation counter here:
+# the sanitizer owns malloc).
+find_package(Threads REQUIRED)
+wbc_add_core_test(test_controller_mailbox test_controller_mailbox.cpp)
+target_link_libraries(test_controller_mailbox PRIVATE Threads::Threads)
+set_tests_properties(test_controller_mailbox PROPERTIES LABELS "core;tsan")

@@ -6,6 +6,7 @@
 
 #include "alloc_counter.hpp"
 #include "balance_fixture.hpp"
+#include "wbc/core/control/controller_mailbox.hpp"
 
 using namespace wbc;
 using namespace wbc::control;
@@ -691,4 +692,33 @@ TEST_CASE("GIVEN each fallback and safety path WHEN it runs under the allocation
     CHECK((seen & p.flag) != 0u);  // the path was reached inside the guarded run
     CHECK(safe == p.ends_in_safe_mode);
   }
+}
+
+TEST_CASE("GIVEN commands posted to the controller mailbox WHEN posted, applied and stepped under the allocation guard THEN nothing allocates") {
+  static Rig rig;
+  static ControllerMailbox<tl::BalanceController, 8> mailbox;
+  const tl::Snapshot good = standingSnapshot(standingState());
+  REQUIRE(rig.activate(testConfig(), good) == Status::kOk);
+  REQUIRE(rig.step(good) == Status::kOk);
+  const Vector3 com = rig.ctrl.telemetry().com_W;
+  const tl::BalanceGains gains = tl::defaultBalanceGains();
+  int applied = 0;
+  CommandResult result;
+  MailboxStatus got = MailboxStatus::kUnknown;
+  const AllocationCounts c = guarded([&] {
+    for (int k = 0; k < 20; ++k) {
+      (void)mailbox.setComSetpoint(com + Vector3(0.0, 0.001 * k, 0.0), 0.1);
+      (void)mailbox.setGains(gains);
+      const PostResult p = mailbox.beginApproach(GraspSpec{});  // refused after the first: kDualArmPhase
+      applied += mailbox.apply(rig.ctrl);
+      got = mailbox.result(p.ticket, result);
+      (void)rig.step(good);
+    }
+  });
+  CHECK(c.total() == 0);
+  CHECK(c.eigen_guard_fired == 0);
+  CHECK(applied == 60);
+  CHECK(got == MailboxStatus::kOk);
+  CHECK(result.check.error == ConfigError::kDualArmPhase);
+  CHECK(mailbox.refused() == 19u);
 }

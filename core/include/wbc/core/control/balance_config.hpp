@@ -153,6 +153,7 @@ enum class ConfigError : std::uint8_t {
   kBadTiming = 42,                ///< control period, ramp or move durations <= 0 or not finite
   kBadLimits = 43,                ///< torque scale or rate limit <= 0
   kBadWeights = 44,               ///< QP weights <= 0 or the QP config invalid
+  kCommandRefused = 45,           ///< a runtime command's argument not finite, out of range, or not valid now
   kBadDualArmHands = 60,          ///< hand slots out of range, equal, balancing, or no dual-arm task
   kBadLoadShare = 61,             ///< gamma not in [0, 1] or not finite
   kBadObjectGains = 62,           ///< K_o, D_o, K_c or D_c negative or not finite

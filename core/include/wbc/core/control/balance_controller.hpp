@@ -19,6 +19,11 @@
 /// Lifecycle: configure() (validates, may be called with the controller inactive) ->
 /// activate(first snapshot) -> step() at the control rate -> deactivate(). Everything is
 /// inside the object: no heap, no exceptions, no system calls, bounded work per step.
+///
+/// Threads: nothing here is thread-safe. step() and every setter (the runtime parameters and
+/// the dual-arm commands below) belong to the one thread that steps the controller; from
+/// another thread post the commands to a ControllerMailbox (controller_mailbox.hpp), which that
+/// thread applies at the cycle start, before step().
 #include <array>
 #include <cmath>
 
@@ -148,6 +153,8 @@ class BalanceController {
   }
 
   // ---- runtime parameters (take effect without a torque jump) ------------------------------
+  // Not thread-safe: call them on the thread that steps; from another thread use the mailbox
+  // (ControllerMailbox, controller_mailbox.hpp). The same holds for the dual-arm commands.
   /// New gains blend in linearly over gain_ramp_s. Rejected (nothing changes) if invalid.
   ConfigCheck setGains(const Gains& gains) {
     const ConfigCheck check = validateGains(gains);
