@@ -269,3 +269,48 @@ TEST_CASE("GIVEN two threads posting at once WHEN they contend THEN a post is ei
   CHECK(mailbox.refused() == 0u);
   CHECK_FALSE(rig.ctrl.safeMode());
 }
+
+namespace {
+/// A stand-in controller whose feedforward switch re-enters the mailbox's apply(), as a second
+/// consumer would while the first is applying.
+struct ReentrantController {
+  using Gains = tl::BalanceGains;
+  ControllerMailbox<ReentrantController, 4>* mailbox = nullptr;
+  int nested_apply = 0, switches = 0;
+  bool setComSetpoint(const Vector3&, double) { return true; }
+  bool setComTrajectory(const Vector3&, const Vector3&, const Vector3&) { return true; }
+  bool setHipTrajectory(const Quaternion&, const Vector3&, const Vector3&) { return true; }
+  ConfigCheck setGains(const Gains&) { return {}; }
+  void setFeedforwardEnabled(bool) {
+    ++switches;
+    nested_apply = mailbox->apply(*this);
+  }
+  bool moveEndEffector(int, const Vector3&, double) { return true; }
+  bool requestLiftOff(int, double) { return true; }
+  bool requestTouchDown(int, double) { return true; }
+  ConfigCheck beginApproach(const GraspSpec&) { return {}; }
+  ConfigCheck closeGrasp(const ObjectInertia&, double) { return {}; }
+  ConfigCheck releaseGrasp(const Vector3&, double) { return {}; }
+  ConfigCheck setLoadShare(double, double) { return {}; }
+  ConfigCheck setObjectSetpoint(const Pose&, double) { return {}; }
+  ConfigCheck setObjectTrajectory(const FrameReference&) { return {}; }
+  ConfigCheck setRelativeSetpoint(const Vector3&, const Quaternion&, double) { return {}; }
+  ConfigCheck setRelativeTrajectory(const FrameReference&) { return {}; }
+  ConfigCheck setObjectAnchor(ObjectAnchor) { return {}; }
+  ConfigCheck setObjectInertia(const ObjectInertia&, double) { return {}; }
+  ConfigCheck readjustObjectFrame(const Pose&, double) { return {}; }
+};
+}  // namespace
+
+TEST_CASE("GIVEN an apply() in progress WHEN a second consumer calls apply() THEN it applies nothing and returns -1, and the first one finishes") {
+  static ControllerMailbox<ReentrantController, 4> mailbox;
+  ReentrantController c;
+  c.mailbox = &mailbox;
+  REQUIRE(mailbox.setFeedforwardEnabled(true).ok());
+  REQUIRE(mailbox.setFeedforwardEnabled(false).ok());
+  CHECK(mailbox.apply(c) == 2);
+  CHECK(c.switches == 2);
+  CHECK(c.nested_apply == -1);  // refused, never re-entered or corrupted
+  CHECK(mailbox.applied() == 2u);
+  CHECK(mailbox.apply(c) == 0);  // the guard is released afterwards
+}
