@@ -31,7 +31,7 @@ target_compile_options(simbody_plant_rtf PRIVATE -Wall -Wextra -Wshadow -Werror)
 
 # Closed-loop scenarios: the core balancing controller on the plant through the HAL devices,
 # and wbc_sim, the CLI of the simulated experiments (the README's main job).
-add_library(wbc_scenarios STATIC scenario.cpp)
+add_library(wbc_scenarios STATIC scenario.cpp scenario_balance.cpp scenario_dual_arm.cpp)
 target_include_directories(wbc_scenarios PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(wbc_scenarios PUBLIC wbc_simbody_plant wbc_core)
 target_compile_definitions(wbc_scenarios PRIVATE WBC_TORO_URDF="${PROJECT_SOURCE_DIR}/models/toro_like.urdf")

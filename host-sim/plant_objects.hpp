@@ -38,18 +38,24 @@ struct GraspBushingConfig {
   /// Translational damping, N s/m: damping ratio ~0.5 of the hand (0.8 kg) on the bushing.
   double damping_N_s_per_m = 200.0;
   /// Rotational stiffness about the handle frame's x, y, z, N m/rad (z: along the bar).
-  /// Bending k_t r^2 with r ~ 0.045 m (half a hand width): 100; twist about the handle axis
-  /// is held only by the wrap's shear: 20.
-  Eigen::Vector3d rot_stiffness_Nm_per_rad = Eigen::Vector3d(100.0, 100.0, 20.0);
+  /// Bending: the fingers clamp the handle over the hand's width L ~ 8 cm with the pads'
+  /// NORMAL stiffness (a rigid-fingered gripper with 2-3 mm rubber pads, k_n ~ 1e6 N/m per
+  /// pad side), k_n L^2 / 12 ... k_n (L/2)^2 = 500-1600: 1000. (A soft human-like palm, k r^2
+  /// with the shear stiffness, would give ~100: the bar would then tilt in the hands by
+  /// ~0.03 rad under the moments of a 4 kg load shared unevenly.) Twist about the handle
+  /// axis is held only by the wrap's shear: 20.
+  Eigen::Vector3d rot_stiffness_Nm_per_rad = Eigen::Vector3d(1000.0, 1000.0, 20.0);
   /// Rotational damping about the same axes, N m s/rad: bending ~0.8 of critical for the hand
-  /// (~1e-3 kg m^2), twist ~critical for the bar's own axial inertia (2e-4 kg m^2).
-  Eigen::Vector3d rot_damping_Nm_s_per_rad = Eigen::Vector3d(0.5, 0.5, 0.1);
+  /// (~1e-3 kg m^2: 2 x 0.8 sqrt(1000 x 1e-3)), twist ~critical for the bar's own axial
+  /// inertia (2e-4 kg m^2).
+  Eigen::Vector3d rot_damping_Nm_s_per_rad = Eigen::Vector3d(1.6, 1.6, 0.1);
   /// A requested grasp closes only with the TCP this close to its handle frame.
   double engage_distance_m = 0.02;
   double engage_angle_rad = 0.3;
   /// An engaged grasp is lost (disengages, the request is cleared) when stretched further:
   /// 0.01 m = 500 N at the default stiffness (about a human power grasp's pull-out force,
-  /// 10x a hand's share of experiment B's 5 kg), 0.35 rad = 35 N m bending.
+  /// 10x a hand's share of experiment B's 5 kg), 0.35 rad (a twist of 7 N m, or far more
+  /// bending than any hand can apply).
   double break_distance_m = 0.01;
   double break_angle_rad = 0.35;
 };

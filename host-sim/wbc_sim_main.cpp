@@ -30,9 +30,10 @@ using wbc::sim::ScenarioResult;
 void usage(std::FILE* f) {
   std::fprintf(f,
                "usage: wbc_sim [options]\n"
-               "  --scenario NAME     stand | sway | push | single | all   (default: all)\n"
+               "  --scenario NAME     stand | sway | push | single |\n"
+               "                      grasp | exp_a | exp_b | exp_c | sweep | combined | all   (default: all)\n"
                "  --duration S        scenario duration in s (default: per scenario)\n"
-               "  --no-feedforward    run with the feedforward off (default: on; sway runs both)\n"
+               "  --no-feedforward    run with the feedforward off (default: on; sway and exp_a run both)\n"
                "  --push-direction D  front | back | left | right | all     (default: all)\n"
                "  --push-force N      push force at the pelvis, N (default 75; 0.2 s => 15 N s)\n"
                "  --push-duration S   push duration, s (default 0.2)\n"
@@ -152,7 +153,7 @@ int main(int argc, char** argv) {
 
   std::printf("wbc_sim: passivity-based balancing on the Simbody TORO-like robot (1 kHz, ZOH, HAL)\n");
   std::printf("  model: %s\n  output: %s\n", wbc::sim::defaultUrdfPath().c_str(), out.string().c_str());
-  std::vector<Row> rows;
+  std::vector<Row> rows, object_rows;
   std::vector<std::string> impulse_lines;
   try {
     if (wants(ScenarioKind::kStand)) {
@@ -203,6 +204,23 @@ int main(int argc, char** argv) {
       o.kind = ScenarioKind::kSingleSupport;
       rows.push_back({"single", runOne("single", o, out), "lift the right foot 5 cm"});
     }
+    // The dual-arm task (paper Sec. IV-V).
+    const auto dual = [&](ScenarioKind k, const std::string& name, const std::string& note, bool ff) {
+      ScenarioOptions o = base;
+      o.kind = k;
+      o.feedforward = ff;
+      object_rows.push_back({name, runOne(name, o, out), note});
+    };
+    if (wants(ScenarioKind::kGrasp)) dual(ScenarioKind::kGrasp, "grasp", "box 3 kg squeezed, lifted 10 cm, held 5 s, put down", feedforward);
+    if (wants(ScenarioKind::kExpA)) {
+      const bool both = all || feedforward;  // the comparison needs both runs
+      if (both) dual(ScenarioKind::kExpA, "exp_a_ff_on", "object 25 cm up in 0.5 s, feedforward on", true);
+      dual(ScenarioKind::kExpA, "exp_a_ff_off", "same, feedforward off", false);
+    }
+    if (wants(ScenarioKind::kExpB)) dual(ScenarioKind::kExpB, "exp_b", "4 kg, gamma 0.5 / 0.25 / 0.5 / 0.75 (steps)", feedforward);
+    if (wants(ScenarioKind::kExpC)) dual(ScenarioKind::kExpC, "exp_c", "45 N pushes; H_D on the CoM, on the world from 12.5 s", feedforward);
+    if (wants(ScenarioKind::kSweep)) dual(ScenarioKind::kSweep, "sweep", "H_O at the end of a 1 m bar, on a +-0.15 rad arc", feedforward);
+    if (wants(ScenarioKind::kCombined)) dual(ScenarioKind::kCombined, "combined", "CoM sway +-3 cm and object +-6 cm at 0.4 Hz", feedforward);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "\nwbc_sim: %s\n", e.what());
     return 1;
@@ -225,6 +243,28 @@ int main(int argc, char** argv) {
   if (!impulse_lines.empty()) {
     std::printf("\npush recovery (impulse at the pelvis while standing):\n");
     for (const std::string& l : impulse_lines) std::printf("%s\n", l.c_str());
+  }
+  if (!object_rows.empty()) {
+    std::printf("\ndual-arm object task (errors: the true object frame against H_D, ground truth)\n");
+    std::printf("%-13s %-9s %12s %12s %11s %8s  %s\n", "scenario", "outcome", "obj rms mm", "obj max mm", "CoM max mm", "RTF",
+                "what");
+    for (const Row& row : object_rows) {
+      const ScenarioResult& r = row.r;
+      const wbc::sim::ObjectResult& ob = r.object;
+      ok = ok && !r.fell && !ob.grasp_lost;
+      std::printf("%-13s %-9s %12.2f %12.2f %11.2f %7.2fx  %s\n", row.name.c_str(),
+                  r.fell ? "FELL" : (ob.grasp_lost ? "LOST" : "held"), 1e3 * ob.error_rms_m, 1e3 * ob.error_max_m,
+                  1e3 * r.com_error_max_m, r.real_time_factor, row.note.c_str());
+      for (const wbc::sim::LoadShareSegment& s : ob.shares)
+        std::printf("%-13s gamma %.2f (%.1f-%.1f s): right hand carries %.1f %% (min %.1f, max %.1f)\n", "", s.gamma, s.from_s,
+                    s.to_s, 100.0 * s.share_mean, 100.0 * s.share_min, 100.0 * s.share_max);
+      if (r.kind == ScenarioKind::kExpC)
+        std::printf("%-13s object error max %.2f mm (H_D on the CoM) and %.2f mm (on the world); CoM moved up to %.1f mm\n", "",
+                    1e3 * ob.phase1_error_max_m, 1e3 * ob.phase2_error_max_m, 1e3 * ob.com_excursion_max_m);
+      if (r.kind == ScenarioKind::kGrasp)
+        std::printf("%-13s palm slip max %.2f mm, lifted %.1f mm, %s\n", "", 1e3 * ob.slip_max_m, 1e3 * ob.lift_height_m,
+                    ob.ended_on_table ? "back on the table, hands off" : "NOT back on the table");
+    }
   }
   std::printf("\nCoM errors: ground-truth CoM against the desired CoM (stand: after 2 s; sway: lateral, after 4 s).\n");
   std::printf("CSV logs in %s\n", out.string().c_str());

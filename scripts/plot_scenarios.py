@@ -1,8 +1,14 @@
 #!/usr/bin/env python3
 """PNG plots of wbc_sim's CSV logs: CoM (truth, desired, estimate), foot normal forces and CoPs
-(truth and the controller's QP wrenches), joint torques, QP status and iterations.
+(truth and the controller's QP wrenches), joint torques, QP status and iterations; and for the
+dual-arm experiments the paper's figures: Fig. 5 (exp_a, tracking with the feedforward off and
+on), Fig. 6 (exp_b, the hands' vertical forces under gamma steps), Fig. 7 (exp_c, desired and
+measured object and the CoM on three axes), and the grasp, sweep and combined runs.
 
     python3 scripts/plot_scenarios.py OUT_DIR      (wbc_sim calls it after a run)
+
+A file that cannot be read (cut short, a non-numeric value) is reported and skipped; the
+rest are plotted.
 """
 import csv
 import pathlib
@@ -15,11 +21,26 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 
 def load(path):
+    """The columns of a log as float lists; rows that are cut short or not numeric are
+    dropped (and counted); None if nothing usable is left."""
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
     if not rows:
         return None
-    return {k: [float(r[k]) for r in rows] for k in rows[0].keys()}
+    keys = list(rows[0].keys())
+    cols = {k: [] for k in keys}
+    bad = 0
+    for r in rows:
+        try:
+            values = [float(r[k]) for k in keys]
+        except (TypeError, ValueError):
+            bad += 1
+            continue
+        for k, v in zip(keys, values):
+            cols[k].append(v)
+    if bad:
+        print(f"plot_scenarios: {path}: {bad} incomplete or non-numeric row(s) skipped")
+    return cols if cols[keys[0]] else None
 
 
 def scenario_plot(name, d, out):
@@ -80,6 +101,115 @@ def sway_comparison(on, off, out):
     plt.close(fig)
 
 
+def has_object(d):
+    return "obj_z" in d and any(v != 0.0 for v in d["obj_des_z"])
+
+
+def exp_a_plot(on, off, out):
+    """Paper Fig. 5: the object frame's height, desired and measured, and the error, with the
+    feedforward off (top) and on (bottom), same gains."""
+    fig, ax = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
+    for a, d, title in ((ax[0], off, "feedforward off"), (ax[1], on, "feedforward on")):
+        t = d["t"]
+        z0 = d["obj_des_z"][0]
+        a.plot(t, [1e3 * (v - z0) for v in d["obj_des_z"]], "k", label="desired object z")
+        a.plot(t, [1e3 * (v - z0) for v in d["obj_z"]], "r--", label="measured object z (truth)")
+        a2 = a.twinx()
+        a2.plot(t, [1e3 * (m - q) for m, q in zip(d["obj_z"], d["obj_des_z"])], "b", lw=0.8, label="error")
+        a2.set_ylabel("error [mm]", color="b")
+        a.set_ylabel("z - start [mm]")
+        a.set_title(f"exp_a (paper Fig. 5): the object frame 25 cm up in 0.5 s, {title}")
+        a.legend(loc="upper left", fontsize=8)
+    ax[1].set_xlabel("t [s]")
+    fig.tight_layout()
+    fig.savefig(out / "exp_a.png", dpi=90)
+    plt.close(fig)
+
+
+def exp_b_plot(d, out):
+    """Paper Fig. 6: the hands' vertical forces (what the object applies to them, truth) under
+    the gamma steps, and the object's position error."""
+    t = d["t"]
+    fig, ax = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
+    ax[0].plot(t, [-v for v in d["hand_fz_right"]], "r", label="right hand (truth)")
+    ax[0].plot(t, [-v for v in d["hand_fz_left"]], "r--", label="left hand (truth)")
+    ax[0].plot(t, [-v for v in d["cmd_hand_fz_right"]], "k:", lw=0.8, label="right, eq. (14)")
+    ax[0].plot(t, [-v for v in d["cmd_hand_fz_left"]], "k-.", lw=0.8, label="left, eq. (14)")
+    ax[0].set_ylabel("vertical load [N]")
+    a2 = ax[0].twinx()
+    a2.plot(t, d["gamma"], "g", lw=0.8)
+    a2.set_ylabel("gamma", color="g")
+    ax[0].legend(fontsize=8, loc="upper left")
+    ax[0].set_title("exp_b (paper Fig. 6): 4 kg on the bar, gamma 0.5 / 0.25 / 0.5 / 0.75 as steps")
+    for axis, c in zip("xyz", ("tab:blue", "tab:orange", "tab:green")):
+        ax[1].plot(t, [1e3 * (m - q) for m, q in zip(d["obj_" + axis], d["obj_des_" + axis])], color=c, label=f"object {axis} error")
+    ax[1].axhline(5, color="grey", lw=0.5)
+    ax[1].axhline(-5, color="grey", lw=0.5)
+    ax[1].set_ylabel("object error [mm]")
+    ax[1].set_xlabel("t [s]")
+    ax[1].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "exp_b.png", dpi=90)
+    plt.close(fig)
+
+
+def exp_c_plot(d, out):
+    """Paper Fig. 7: desired object, measured object and CoM on three axes; H_D on the CoM
+    frame until 12.5 s after the start (15.5 s), then on the world."""
+    t = d["t"]
+    fig, ax = plt.subplots(4, 1, figsize=(10, 11), sharex=True)
+    for a, axis in zip(ax, "xyz"):
+        o0, c0 = d["obj_des_" + axis][0], d["com_" + axis][0]
+        a.plot(t, [1e3 * (v - o0) for v in d["obj_des_" + axis]], "k", label="desired object")
+        a.plot(t, [1e3 * (v - o0) for v in d["obj_" + axis]], "r--", label="measured object (truth)")
+        a.plot(t, [1e3 * (v - c0) for v in d["com_" + axis]], "b", lw=0.8, label="CoM (truth)")
+        a.axvline(15.5, color="grey", lw=0.5)
+        a.set_ylabel(f"{axis} - start [mm]")
+        a.legend(fontsize=8, ncol=3)
+    ax[0].set_title("exp_c (paper Fig. 7): pushes at the pelvis; H_D on the CoM frame, on the world from the grey line")
+    ax[3].plot(t, [1e3 * v for v in d["obj_err"]], "m", label="object error |truth - H_D|")
+    ax[3].plot(t, d["push_force"], "k:", label="push [N]")
+    ax[3].set_ylabel("mm / N")
+    ax[3].set_xlabel("t [s]")
+    ax[3].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "exp_c.png", dpi=90)
+    plt.close(fig)
+
+
+def object_plot(name, d, out):
+    """Grasp, sweep, combined: the object against H_D, the hands' loads, the CoM."""
+    t = d["t"]
+    fig, ax = plt.subplots(3, 1, figsize=(10, 9), sharex=True)
+    for axis, c in zip("xyz", ("tab:blue", "tab:orange", "tab:green")):
+        base = d["obj_des_" + axis][0]
+        ax[0].plot(t, [1e3 * (v - base) for v in d["obj_" + axis]], color=c, label=f"object {axis} (truth)")
+        ax[0].plot(t, [1e3 * (v - base) for v in d["obj_des_" + axis]], "--", color=c, label=f"{axis} desired")
+    ax[0].set_ylabel("object - start [mm]")
+    ax[0].legend(ncol=3, fontsize=8)
+    ax[0].set_title(f"{name}: the held object (truth) against H_D")
+    ax[1].plot(t, [1e3 * v for v in d["obj_err"]], "m", label="object error")
+    if name.startswith("grasp"):
+        ax[1].plot(t, [1e3 * v for v in d["slip_right"]], label="right palm slip")
+        ax[1].plot(t, [1e3 * v for v in d["slip_left"]], label="left palm slip")
+    ax[1].set_ylabel("[mm]")
+    ax[1].legend(fontsize=8)
+    ax[2].plot(t, [-v for v in d["hand_fz_right"]], "r", label="right hand load (truth)")
+    ax[2].plot(t, [-v for v in d["hand_fz_left"]], "r--", label="left hand load (truth)")
+    base = d["com_des_y"][0]
+    a2 = ax[2].twinx()
+    a2.plot(t, [1e3 * (v - base) for v in d["com_y"]], "b", lw=0.8, label="CoM y (truth)")
+    a2.plot(t, [1e3 * (v - base) for v in d["com_des_y"]], "b:", lw=0.8, label="CoM y desired")
+    a2.set_ylabel("CoM y [mm]", color="b")
+    ax[2].set_ylabel("vertical load [N]")
+    ax[2].set_xlabel("t [s]")
+    ax[2].legend(fontsize=8, loc="upper left")
+    a2.legend(fontsize=8, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(out / f"{name}_object.png", dpi=90)
+    plt.close(fig)
+
+
 def main():
     if len(sys.argv) != 2:
         sys.exit("usage: plot_scenarios.py OUT_DIR")
@@ -92,10 +222,22 @@ def main():
         if d is None:
             print(f"plot_scenarios: {p} is empty, skipped")
             continue
+        try:
+            scenario_plot(p.stem, d, out)
+            if has_object(d):
+                object_plot(p.stem, d, out)
+        except (KeyError, ValueError) as e:
+            print(f"plot_scenarios: {p}: cannot plot ({e!r}), skipped")
+            continue
         logs[p.stem] = d
-        scenario_plot(p.stem, d, out)
     if "sway_ff_on" in logs and "sway_ff_off" in logs:
         sway_comparison(logs["sway_ff_on"], logs["sway_ff_off"], out)
+    if "exp_a_ff_on" in logs and "exp_a_ff_off" in logs:
+        exp_a_plot(logs["exp_a_ff_on"], logs["exp_a_ff_off"], out)
+    if "exp_b" in logs:
+        exp_b_plot(logs["exp_b"], out)
+    if "exp_c" in logs:
+        exp_c_plot(logs["exp_c"], out)
     print(f"plot_scenarios: {len(logs)} plots in {out}")
 
 

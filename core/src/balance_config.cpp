@@ -27,7 +27,7 @@ const char* describe(ConfigError error) {
       return "runtime command refused: argument not finite or out of range, unknown end-effector, wrong role, or the last balancing one";
     case ConfigError::kBadDualArmHands: return "dual_arm.right_hand/left_hand: not two distinct interaction end-effectors (or no dual-arm task configured)";
     case ConfigError::kBadLoadShare: return "dual_arm load share gamma not in [0, 1] or not finite";
-    case ConfigError::kBadObjectGains: return "dual_arm.object or dual_arm.coupling: a stiffness or damping is negative or not finite";
+    case ConfigError::kBadObjectGains: return "gains.object or gains.coupling (K_o, D_o, K_c, D_c): a stiffness or damping is negative or not finite";
     case ConfigError::kBadObjectInertia: return "object mass, CoM or inertia not finite, negative, beyond the limits or not physical";
     case ConfigError::kBadGraspOffset: return "grasp offset or object frame shift not a finite rigid transform within dual_arm.max_offset_m";
     case ConfigError::kBadDualArmLimits: return "dual_arm: a ramp time, grasp band, wrench limit or offset limit not positive, or an unknown anchor";

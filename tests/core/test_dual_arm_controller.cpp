@@ -286,10 +286,10 @@ TEST_CASE("GIVEN bad dual-arm configurations and commands WHEN applied THEN each
     c.dual_arm.load_share = std::nan("");
     CHECK(rig.ctrl.configure(toroModel(), c).error == ConfigError::kBadLoadShare);
     c = testConfig();
-    c.dual_arm.object.stiffness_translational_N_m.x() = -1.0;
+    c.gains.object.stiffness_translational_N_m.x() = -1.0;
     CHECK(rig.ctrl.configure(toroModel(), c).error == ConfigError::kBadObjectGains);
     c = testConfig();
-    c.dual_arm.coupling.damping_rotational_Nms_rad.y() = std::numeric_limits<double>::infinity();
+    c.gains.coupling.damping_rotational_Nms_rad.y() = std::numeric_limits<double>::infinity();
     CHECK(rig.ctrl.configure(toroModel(), c).error == ConfigError::kBadObjectGains);
     c = testConfig();
     c.dual_arm.left_hand = c.dual_arm.right_hand;
@@ -301,7 +301,7 @@ TEST_CASE("GIVEN bad dual-arm configurations and commands WHEN applied THEN each
     c.dual_arm.grasp_band_m = 0.0;
     CHECK(rig.ctrl.configure(toroModel(), c).error == ConfigError::kBadDualArmLimits);
     CHECK(std::string(describe(ConfigError::kBadLoadShare)).find("gamma") != std::string::npos);
-    CHECK(std::string(describe(ConfigError::kBadObjectGains)).find("dual_arm.object") != std::string::npos);
+    CHECK(std::string(describe(ConfigError::kBadObjectGains)).find("gains.object") != std::string::npos);
   }
   SUBCASE("commands") {
     REQUIRE(rig.activate(testConfig(), x) == Status::kOk);

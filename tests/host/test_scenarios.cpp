@@ -10,6 +10,15 @@
 using namespace wbc::sim;
 
 namespace {
+// The paper's bound for the held object (never above 0.5 cm, Sec. V-B) applied to the swept
+// end: 0.5 m from the grasp centre it bounds the bar's heading error by 0.01 rad. The combined
+// run keeps the same bound for the object and the sway test's bound for the CoM.
+constexpr double kSweepErrorBound_m = 0.005;
+constexpr double kCombinedObjectBound_m = 0.005;
+constexpr double kCombinedComBound_m = 0.01;
+}  // namespace
+
+namespace {
 void report(const char* name, const ScenarioResult& r) {
   std::printf("%-14s fell=%d  CoM rms %.3f mm  max %.3f mm  drift %.3f mm  est.err %.3f mm  RTF %.2f  step median %.1f us\n",
               name, r.fell, 1e3 * r.com_error_rms_m, 1e3 * r.com_error_max_m, 1e3 * r.com_drift_m,
@@ -81,6 +90,111 @@ TEST_CASE("GIVEN double support WHEN the weight shifts to the left foot and the 
   CHECK(r.stance_load_fraction > 0.99);
 }
 
+// ---- the dual-arm task (paper Sec. IV-V): errors are the TRUE object frame against H_D ----
+namespace {
+void reportObject(const char* name, const ScenarioResult& r) {
+  const ObjectResult& o = r.object;
+  std::printf("%-14s fell=%d lost=%d  object rms %.2f mm  max %.2f mm  (%.1f-%.1f s)  CoM max %.2f mm  RTF %.2f\n", name, r.fell,
+              o.grasp_lost, 1e3 * o.error_rms_m, 1e3 * o.error_max_m, o.evaluation_from_s, o.evaluation_to_s,
+              1e3 * r.com_error_max_m, r.real_time_factor);
+}
+}  // namespace
+
+TEST_CASE("GIVEN a 0.4 m, 3 kg box on a table WHEN the robot approaches it, squeezes it, lifts it 10 cm, holds it 5 s, puts it down and lets go THEN it does not slip and the robot balances") {
+  ScenarioOptions o;
+  o.kind = ScenarioKind::kGrasp;
+  const ScenarioResult r = runScenario(o);
+  reportObject("grasp", r);
+  std::printf("               palm slip max %.2f mm, lifted %.1f mm, back on the table %d\n", 1e3 * r.object.slip_max_m,
+              1e3 * r.object.lift_height_m, r.object.ended_on_table);
+  CHECK_FALSE(r.fell);
+  CHECK_FALSE(r.object.grasp_lost);
+  CHECK(r.object.slip_max_m < 5e-3);
+  CHECK(r.object.lift_height_m > 0.09);
+  CHECK(r.object.ended_on_table);
+}
+
+TEST_CASE("GIVEN the object frame moving 25 cm up in 0.5 s (paper Fig. 5) WHEN tracked with and without feedforward, same gains THEN the feedforward cuts the error by at least 40 %") {
+  ScenarioOptions o;
+  o.kind = ScenarioKind::kExpA;
+  o.feedforward = true;
+  const ScenarioResult on = runScenario(o);
+  o.feedforward = false;
+  const ScenarioResult off = runScenario(o);
+  reportObject("exp_a ff on", on);
+  reportObject("exp_a ff off", off);
+  CHECK_FALSE(on.fell);
+  CHECK_FALSE(off.fell);
+  CHECK(on.object.error_rms_m < 0.6 * off.object.error_rms_m);
+  CHECK(on.object.error_max_m < 0.6 * off.object.error_max_m);
+}
+
+TEST_CASE("GIVEN 4 kg on a bar held in both hands (paper Fig. 6) WHEN gamma steps 0.5 -> 0.25 -> 0.5 -> 0.75 THEN the right hand carries gamma of the load within 10 points and the object never moves 5 mm") {
+  ScenarioOptions o;
+  o.kind = ScenarioKind::kExpB;
+  const ScenarioResult r = runScenario(o);
+  reportObject("exp_b", r);
+  CHECK_FALSE(r.fell);
+  CHECK_FALSE(r.object.grasp_lost);
+  REQUIRE(r.object.shares.size() == 4);
+  for (const LoadShareSegment& s : r.object.shares) {
+    std::printf("               gamma %.2f: right share mean %.3f min %.3f max %.3f (%.1f-%.1f s)\n", s.gamma, s.share_mean, s.share_min,
+                s.share_max, s.from_s, s.to_s);
+    CAPTURE(s.gamma);
+    CHECK(std::abs(s.share_min - s.gamma) < 0.10);
+    CHECK(std::abs(s.share_max - s.gamma) < 0.10);
+  }
+  CHECK(r.object.shares[1].share_mean < r.object.shares[0].share_mean - 0.1);  // the left hand carries more
+  CHECK(r.object.shares[3].share_mean > r.object.shares[2].share_mean + 0.1);  // the right hand carries more
+  CHECK(r.object.error_max_m < 5e-3);
+}
+
+TEST_CASE("GIVEN the held bar and pushes that move the CoM 2 cm (paper Fig. 7) WHEN H_D rides on the CoM frame, then on the world THEN the object stays within 2 cm, then within 1 cm, of H_D") {
+  ScenarioOptions o;
+  o.kind = ScenarioKind::kExpC;
+  const ScenarioResult r = runScenario(o);
+  reportObject("exp_c", r);
+  std::printf("               phase 1 max %.2f mm, phase 2 max %.2f mm, CoM moved up to %.1f mm\n", 1e3 * r.object.phase1_error_max_m,
+              1e3 * r.object.phase2_error_max_m, 1e3 * r.object.com_excursion_max_m);
+  CHECK_FALSE(r.fell);
+  CHECK_FALSE(r.object.grasp_lost);
+  CHECK(r.object.com_excursion_max_m > 0.02);
+  CHECK(r.object.phase1_error_max_m < 0.02);
+  CHECK(r.object.phase2_error_max_m < 0.01);
+}
+
+TEST_CASE("GIVEN H_O moved to the far end of a 1 m bar WHEN that end follows an arc THEN its tracking error stays within the bound") {
+  ScenarioOptions o;
+  o.kind = ScenarioKind::kSweep;
+  const ScenarioResult r = runScenario(o);
+  reportObject("sweep", r);
+  CHECK_FALSE(r.fell);
+  CHECK_FALSE(r.object.grasp_lost);
+  CHECK(r.object.error_max_m < kSweepErrorBound_m);
+}
+
+TEST_CASE("GIVEN a CoM sway and an object trajectory at once WHEN both are tracked THEN both errors stay small and the robot balances") {
+  ScenarioOptions o;
+  o.kind = ScenarioKind::kCombined;
+  const ScenarioResult r = runScenario(o);
+  reportObject("combined", r);
+  std::printf("               CoM (lateral) error rms %.2f mm max %.2f mm\n", 1e3 * r.com_error_rms_m, 1e3 * r.com_error_max_m);
+  CHECK_FALSE(r.fell);
+  CHECK_FALSE(r.object.grasp_lost);
+  CHECK(r.object.error_max_m < kCombinedObjectBound_m);
+  CHECK(r.com_error_max_m < kCombinedComBound_m);
+}
+
+TEST_CASE("smoke: GIVEN the bar in the hands WHEN the dual-arm task takes it and lifts it THEN it is held and the robot balances") {
+  ScenarioOptions o;
+  o.kind = ScenarioKind::kExpB;
+  o.duration_s = 2.0;
+  const ScenarioResult r = runScenario(o);
+  CHECK_FALSE(r.fell);
+  CHECK_FALSE(r.object.grasp_lost);
+  CHECK(r.object.present);
+}
+
 TEST_CASE("GIVEN bad scenario options WHEN run THEN a clear error, no simulation") {
   ScenarioOptions o;
   o.sway_frequency_Hz = -1.0;
@@ -93,6 +207,9 @@ TEST_CASE("GIVEN bad scenario options WHEN run THEN a clear error, no simulation
   CHECK_THROWS_WITH_AS(runScenario(o), doctest::Contains("cannot write"), std::invalid_argument);
   ScenarioKind k;
   CHECK_FALSE(parseScenario("walk", k));
+  CHECK(parseScenario("exp_b", k));
+  CHECK(k == ScenarioKind::kExpB);
+  CHECK(isDualArm(k));
   PushDirection d;
   CHECK_FALSE(parsePushDirection("up", d));
 }

@@ -60,22 +60,27 @@ inline BalanceGains defaultBalanceGains() {
   g.end_effector = {foot, foot, hand, hand};
   g.null_space_stiffness_Nm_rad = 60.0;
   g.null_space_damping_Nms_rad = 6.0;
+  // Object and coupling compliances of the dual-arm task (docs/dual-arm.md says why). The
+  // rotational dampings are small on purpose: a hand's share, gamma^2 D_o,r + D_c,r, damps its
+  // wrist roll, whose inertia is only ~6.5e-4 kg m^2, through the 1 ms loop with one cycle of
+  // delay; d dt / I must stay well below 1 (0.3 / 6.5e-4 x 1e-3 = 0.46 here; at 0.75 the wrist
+  // roll oscillated at 500 Hz in simulation, at 3.5 it diverged).
+  g.object.stiffness_translational_N_m = Vector3(2000.0, 2000.0, 2000.0);
+  g.object.damping_translational_Ns_m = Vector3(100.0, 100.0, 100.0);
+  g.object.stiffness_rotational_Nm_rad = Vector3(60.0, 60.0, 60.0);
+  g.object.damping_rotational_Nms_rad = Vector3(0.4, 0.4, 0.4);
+  g.coupling.stiffness_translational_N_m = Vector3(1000.0, 1000.0, 1000.0);
+  g.coupling.damping_translational_Ns_m = Vector3(40.0, 40.0, 40.0);
+  g.coupling.stiffness_rotational_Nm_rad = Vector3(40.0, 40.0, 40.0);
+  g.coupling.damping_rotational_Nms_rad = Vector3(0.2, 0.2, 0.2);
   return g;
 }
 
-/// Object and coupling compliances of the dual-arm task (docs/dual-arm.md says why).
+/// The dual-arm task: the hands' slots (the gains K_o, K_c are in defaultBalanceGains()).
 inline control::DualArmConfig defaultDualArmConfig() {
   control::DualArmConfig a;
   a.right_hand = kEeRightHand;
   a.left_hand = kEeLeftHand;
-  a.object.stiffness_translational_N_m = Vector3(1500.0, 1500.0, 1500.0);
-  a.object.damping_translational_Ns_m = Vector3(90.0, 90.0, 90.0);
-  a.object.stiffness_rotational_Nm_rad = Vector3(100.0, 100.0, 100.0);
-  a.object.damping_rotational_Nms_rad = Vector3(6.0, 6.0, 6.0);
-  a.coupling.stiffness_translational_N_m = Vector3(1000.0, 1000.0, 1000.0);
-  a.coupling.damping_translational_Ns_m = Vector3(40.0, 40.0, 40.0);
-  a.coupling.stiffness_rotational_Nm_rad = Vector3(60.0, 60.0, 60.0);
-  a.coupling.damping_rotational_Nms_rad = Vector3(3.0, 3.0, 3.0);
   return a;
 }
 

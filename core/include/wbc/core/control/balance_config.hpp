@@ -100,6 +100,13 @@ struct BalanceGains {
   std::array<Compliance6, NE> end_effector{};  ///< interaction compliances
   double null_space_stiffness_Nm_rad = 50.0;   ///< K_n on the null-space coordinates
   double null_space_damping_Nms_rad = 5.0;     ///< D_n
+  /// K_o, D_o of the dual-arm task, between H_O and H_D: the stiffnesses at H_O, the
+  /// translational one and both dampings diagonal in the planned object frame; the damper acts
+  /// at the grasp centre (dual_arm.hpp), so that a remote H_O does not multiply D_o,t into a
+  /// rotational damping D_o,t L^2 on the wrists.
+  Compliance6 object;
+  /// K_c, D_c on H_RM (the rotational spring on R_RM = R_OL^T R_OR).
+  Compliance6 coupling;
 };
 
 template <int NJ, int NE>
@@ -194,6 +201,7 @@ ConfigCheck validateGains(const BalanceGains<NJ, NE>& g) {
   if (!std::isfinite(g.null_space_stiffness_Nm_rad) || g.null_space_stiffness_Nm_rad < 0.0 ||
       !std::isfinite(g.null_space_damping_Nms_rad) || g.null_space_damping_Nms_rad < 0.0)
     return {ConfigError::kNegativeOrNonFiniteGain, -1};
+  if (!detail::validCompliance(g.object) || !detail::validCompliance(g.coupling)) return {ConfigError::kBadObjectGains, -1};
   return {};
 }
 
@@ -280,7 +288,6 @@ ConfigCheck validateDualArm(const BalanceConfig<NJ, NE>& c) {
   };
   if (!interaction(a.right_hand)) return {ConfigError::kBadDualArmHands, a.right_hand};
   if (!interaction(a.left_hand) || a.left_hand == a.right_hand) return {ConfigError::kBadDualArmHands, a.left_hand};
-  if (!detail::validCompliance(a.object) || !detail::validCompliance(a.coupling)) return {ConfigError::kBadObjectGains, -1};
   if (!std::isfinite(a.load_share) || a.load_share < 0.0 || a.load_share > 1.0) return {ConfigError::kBadLoadShare, -1};
   if (a.anchor != ObjectAnchor::kCom && a.anchor != ObjectAnchor::kWorld) return {ConfigError::kBadDualArmLimits, -1};
   if (!positive(a.blend_s) || !positive(a.grasp_loss_blend_s) || !positive(a.anchor_switch_s) || !positive(a.grasp_band_m) ||

@@ -419,6 +419,8 @@ class BalanceController {
     in.com_desired = c.com_desired;
     in.dt_s = config_.control_period_s;
     in.feedforward_scale = c.ff_scale;
+    in.object_gains = &gains_now_.object;
+    in.coupling_gains = &gains_now_.coupling;
     typename DualArmT::Output o;
     dual_arm_.update(in, o);
     c.flags |= o.flags;
@@ -442,13 +444,15 @@ class BalanceController {
   }
 
   /// 6. Feedforward (eqs. 12-13) with the [J; Z] of stage 4, faded by the switch and near
-  /// singularities.
+  /// singularities; plus D_drive qdot^d, so that the drives' own damping (-D_drive qdot, sent
+  /// with the command) acts on the tracking error qdot - qdot^d, not on the motion (PD+).
   void feedforwardTerms() {
     Cycle& c = cyc_;
     c.F_ff.setZero();
     c.tau_ff.setZero();
     if (c.ff_scale <= 0.0) return;
     if (feedforward_.evaluate(data_, c.ff_in, c.F_ff, c.tau_ff) != Status::kOk) return;
+    c.tau_ff.noalias() += config_.joint_damping_Nms_rad.cwiseProduct(feedforward_.desiredJointVelocity());
     c.F_ff *= c.ff_scale;
     c.tau_ff *= c.ff_scale;
   }
@@ -627,6 +631,8 @@ class BalanceController {
       gains_now_.com_hip = blend(gains_from_.com_hip, gains_target_.com_hip, s);
       for (std::size_t i = 0; i < static_cast<std::size_t>(NE); ++i)
         gains_now_.end_effector[i] = blend(gains_from_.end_effector[i], gains_target_.end_effector[i], s);
+      gains_now_.object = blend(gains_from_.object, gains_target_.object, s);
+      gains_now_.coupling = blend(gains_from_.coupling, gains_target_.coupling, s);
       gains_now_.null_space_stiffness_Nm_rad = gains_from_.null_space_stiffness_Nm_rad +
           s * (gains_target_.null_space_stiffness_Nm_rad - gains_from_.null_space_stiffness_Nm_rad);
       gains_now_.null_space_damping_Nms_rad = gains_from_.null_space_damping_Nms_rad +

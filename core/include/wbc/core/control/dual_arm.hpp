@@ -1,7 +1,10 @@
 #pragma once
 /// The dual-arm object task inside the whole-body controller (paper Sec. IV; Fig. 4's "object
 /// compliance", "relative compliance" and "object interaction wrench distribution"):
-///   H_O, H_RM, eq. (6)                      object_frame.hpp
+///   the grasp frame G (between the hands: where the grasp offsets point) and H_RM, eq. (6) at
+///   G (object_frame.hpp); the task frame H_O = H_G X_GO (X_GO = I at a captured grasp; the
+///   readjustment moves it, e.g. to the tip of a bar for sweeping), where H_D, the object
+///   spring and the object model live; their wrenches are moved to G for eq. (14)
 ///   F_o^cpl = K_o (H_O - H_D) + D_o (v_o - v_D)      between H_O and H_D (object_reference.hpp)
 ///   F_RM^cpl = K_c (H_RM - H_RM^d) + D_c (v_RM - v_RM^d)
 ///   F_o^dyn = M_o vdot_o^d + C_o v_o^d + g_o          the object's row of eq. (7) (object_model.hpp)
@@ -47,13 +50,25 @@ struct DualArmTelemetry {
 
 /// The dual-arm stage's intermediate wrenches and desired motions of one step.
 struct ObjectWrenches {
-  Vector6 object = Vector6::Zero(), relative = Vector6::Zero(), model = Vector6::Zero();
+  Vector6 object = Vector6::Zero();    ///< F_o^cpl at H_O (telemetry)
+  Vector6 object_G = Vector6::Zero();  ///< the same, moved to G, with the damper's wrench at G
+  Vector6 relative = Vector6::Zero(), model = Vector6::Zero();
   Vector6 com_reaction = Vector6::Zero();
   Vector6 object_twist_d = Vector6::Zero(), object_accel_d = Vector6::Zero();
   Vector6 relative_twist_d = Vector6::Zero(), relative_accel_d = Vector6::Zero();
   Pose X_W_D;
   Matrix3 R_W_P = Matrix3::Identity();  ///< planned object frame (gain frame)
   Vector3 relative_position_d = Vector3::Zero();
+};
+
+/// The frames of one step: the grasp frame G with eq. (6) and H_RM, and the task frame H_O.
+struct DualArmFrames {
+  ObjectFrames grasp;   ///< H_G (grasp.X_W_O), H_RM, v_g, v_RM, T~ at G
+  Pose X_W_O;           ///< H_O = H_G X_GO
+  Quaternion Q_W_O = Quaternion::Identity();
+  Vector6 object_twist_W = Vector6::Zero();  ///< v_o: v_g moved to H_O
+  Vector3 offset_W = Vector3::Zero();        ///< p_O - p_G
+  Pose X_O_G;                                ///< G in H_O
 };
 
 template <int NJ, int NF>
@@ -67,6 +82,8 @@ class DualArm {
     FrameReference com_desired;    ///< desired CoM frame with twist and acceleration
     double dt_s = 1e-3;
     double feedforward_scale = 1.0;  ///< the controller's feedforward fade (the object's inertia term)
+    const Compliance6* object_gains = nullptr;    ///< K_o, D_o (ramped by the controller)
+    const Compliance6* coupling_gains = nullptr;  ///< K_c, D_c
   };
   struct Output {
     double blend = 0.0;  ///< weight of these wrenches against the individual hand compliances
@@ -109,7 +126,6 @@ class DualArm {
   ConfigCheck beginApproach(const GraspSpec& spec, const DataT& data, const FrameReference& com) {
     if (!enabled_) return {ConfigError::kBadDualArmHands, -1};
     if (phase_ != DualArmPhase::kFree || blend_.value != 0.0) return {ConfigError::kDualArmPhase, -1};
-    GraspOffsets offsets;
     const Pose& X_R = data.X_world_frame[static_cast<std::size_t>(right_frame_)];
     const Pose& X_L = data.X_world_frame[static_cast<std::size_t>(left_frame_)];
     if (spec.capture) {
@@ -117,22 +133,28 @@ class DualArm {
       Pose X_W_O;
       X_W_O.rotation = spec.object_orientation_W.normalized().toRotationMatrix();
       X_W_O.translation = gamma_.value * X_R.translation + (1.0 - gamma_.value) * X_L.translation;
-      offsets.X_R_O = X_R.inverse() * X_W_O;
-      offsets.X_L_O = X_L.inverse() * X_W_O;
+      grasp_offsets_.X_R_O = X_R.inverse() * X_W_O;
+      grasp_offsets_.X_L_O = X_L.inverse() * X_W_O;
+      X_GO_ = Pose{};  // G = H_O
     } else {
       if (!dual_arm_detail::finitePose(spec.offsets.X_R_O, config_.max_offset_m) ||
           !dual_arm_detail::finitePose(spec.offsets.X_L_O, config_.max_offset_m))
         return {ConfigError::kBadGraspOffset, -1};
-      offsets = spec.offsets;
+      // G: the gamma-weighted midpoint of where the TCPs sit in H_O when grasping, H_O's axes.
+      Pose X_O_G;
+      X_O_G.translation = gamma_.value * spec.offsets.X_R_O.inverse().translation +
+                          (1.0 - gamma_.value) * spec.offsets.X_L_O.inverse().translation;
+      grasp_offsets_.X_R_O = spec.offsets.X_R_O * X_O_G;
+      grasp_offsets_.X_L_O = spec.offsets.X_L_O * X_O_G;
+      X_GO_ = X_O_G.inverse();
     }
-    offsets_ = offsets;
     X_shift_ = Pose{};
     shift_ramp_ = Ramp{1.0, 1.0, 1.0};
-    ObjectFrames f;
+    DualArmFrames f;
     computeFrames(data, f);
     reference_.reset(config_.anchor, f.X_W_O, com);
-    // The coupling set-point: x_RM^d in the planned object frame (= H_O now), R_RM^d = R_RM.
-    relative_.hold(f.X_W_O.rotation.transpose() * f.relative_position_W, f.relative_orientation);
+    // The coupling set-point: x_RM^d in the planned grasp frame (= H_G now), R_RM^d = R_RM.
+    relative_.hold(f.grasp.X_W_O.rotation.transpose() * f.grasp.relative_position_W, f.grasp.relative_orientation);
     inertia_from_ = inertia_to_ = inertia_now_ = ObjectInertia{};
     inertia_ramp_ = Ramp{1.0, 1.0, 1.0};
     monitor_armed_ = false;
@@ -241,7 +263,6 @@ class DualArm {
     if (!reference_.atRest() || !shift_ramp_.done() || !inertia_ramp_.done()) return {ConfigError::kDualArmPhase, -1};
     X_shift_target_ = X_O_new;
     inertia_base_ = inertia_now_;
-    relative_base_ = relative_.sample();
     shift_ramp_ = Ramp{0.0, 1.0, 1.0 / duration_s};
     return {};
   }
@@ -258,11 +279,11 @@ class DualArm {
       if (grasp_lost_) out.flags |= kFlagGraspLost;
       return;
     }
-    ObjectFrames f;
+    DualArmFrames f;
     computeFrames(*in.data, f);
     ObjectWrenches w;
     objectCompliance(in, f, w);
-    couplingCompliance(f, w);
+    couplingCompliance(in, f, w);
     objectModel(in, f, w);
     handWrenches(f, w, out);
     handMotion(f, w, out);
@@ -322,8 +343,8 @@ class DualArm {
     if (blend_.value <= 0.0 && b0 > 0.0 && blend_.target <= 0.0) phase_ = DualArmPhase::kFree;
   }
 
-  /// The readjustment ramp: the frame shift X(s) grows from identity to the target; offsets,
-  /// H_D and the object model follow it. At the end it is folded in.
+  /// The readjustment ramp: the frame shift X(s) grows from identity to the target; H_O (X_GO),
+  /// H_D and the object model follow it, G and the coupling do not. At the end it is folded in.
   void advanceShift(double dt) {
     shift_ramp_.advance(dt);
     const double s = shift_ramp_.value;
@@ -332,14 +353,8 @@ class DualArm {
     X.rotation = Quaternion::Identity().slerp(s, Quaternion(X_shift_target_.rotation)).toRotationMatrix();
     X_shift_ = X;
     inertia_now_ = reexpress(inertia_base_, X);
-    // The coupling set-point stays where it is physically: x^d in the turning planned frame,
-    // R_RM^d between the two shifted hand frames (X^T R_RM X).
-    const Quaternion q_X(X.rotation);
-    relative_.hold(X.rotation.transpose() * relative_base_.position_W,
-                   (q_X.conjugate() * relative_base_.orientation_W * q_X).normalized());
     if (shift_ramp_.done()) {
-      offsets_.X_R_O = offsets_.X_R_O * X;
-      offsets_.X_L_O = offsets_.X_L_O * X;
+      X_GO_ = X_GO_ * X;
       reference_.shiftOnObject(X);
       X_shift_ = Pose{};
       inertia_base_ = inertia_now_;
@@ -353,18 +368,30 @@ class DualArm {
     return r;
   }
 
-  void computeFrames(const DataT& data, ObjectFrames& f) const {
+  void computeFrames(const DataT& data, DualArmFrames& f) const {
     const auto r = static_cast<std::size_t>(right_frame_), l = static_cast<std::size_t>(left_frame_);
-    GraspOffsets o = offsets_;
-    o.X_R_O = o.X_R_O * X_shift_;
-    o.X_L_O = o.X_L_O * X_shift_;
-    computeObjectFrames(data.X_world_frame[r], data.frame_twist_W[r], data.X_world_frame[l], data.frame_twist_W[l], o,
-                        gamma_.value, gamma_rate_, f);
+    computeObjectFrames(data.X_world_frame[r], data.frame_twist_W[r], data.X_world_frame[l], data.frame_twist_W[l],
+                        grasp_offsets_, gamma_.value, gamma_rate_, f.grasp);
+    const Pose X_G_O = X_GO_ * X_shift_;
+    f.X_W_O = f.grasp.X_W_O * X_G_O;
+    f.Q_W_O = Quaternion(f.X_W_O.rotation).normalized();
+    f.offset_W = f.X_W_O.translation - f.grasp.X_W_O.translation;
+    f.object_twist_W = adjointTimes(f.offset_W, f.grasp.object_twist_W);
+    f.X_O_G = X_G_O.inverse();
   }
 
   /// F_o^cpl between H_O and H_D (one or two anchors while a switch blends), the reaction on
-  /// the CoM row, and the planned object motion.
-  void objectCompliance(const Input& in, const ObjectFrames& f, ObjectWrenches& w) const {
+  /// the CoM row, and the planned object motion. The springs act at H_O; the damper acts at the
+  /// grasp centre p_G (the gamma-weighted TCP midpoint) between the object's and H_D's points
+  /// there: with H_O far out (sweeping), a damper at H_O would act on each wrist's rotation as
+  /// D_t L^2 (wrist rotations move the estimated H_O by L times their angle) and destabilise
+  /// the light wrists through the 1 ms loop. Still a damper (its power F_G . dv_G >= 0).
+  void objectCompliance(const Input& in, const DualArmFrames& f, ObjectWrenches& w) const {
+    Compliance6 springs = *in.object_gains;
+    springs.damping_translational_Ns_m.setZero();
+    springs.damping_rotational_Nms_rad.setZero();
+    const Vector3& p_G = f.grasp.X_W_O.translation;
+    const Vector3& p_O = f.X_W_O.translation;
     for (int k = 0; k < reference_.count(); ++k) {
       AnchoredFrame a = reference_.frame(k, in.com, in.com_desired);
       if (!shift_ramp_.done()) {
@@ -377,21 +404,34 @@ class DualArm {
         w.R_W_P = a.planned.orientation_W.toRotationMatrix();
         w.X_W_D = poseOf(a.desired);
       }
-      const Vector6 F = complianceWrenchInFrame(f.X_W_O.translation, f.Q_W_O, f.object_twist_W, a.desired,
-                                                config_.object, w.R_W_P);
-      w.object += weight * F;
-      if (a.on_com) w.com_reaction -= weight * adjointTransposeTimes(a.lever_from_com_W, F);
+      const Vector6 F_spring = complianceWrenchInFrame(p_O, f.Q_W_O, f.object_twist_W, a.desired, springs, w.R_W_P);
+      const Vector6 dv_G = f.grasp.object_twist_W - adjointTimes(p_G - a.desired.position_W, a.desired.twist_W);
+      const Vector6 F_G = dampingWrench(*in.object_gains, dv_G, w.R_W_P);
+      w.object += weight * (F_spring + adjointTransposeTimes(p_G - p_O, F_G));
+      w.object_G += weight * (adjointTransposeTimes(f.offset_W, F_spring) + F_G);
+      if (a.on_com)
+        w.com_reaction -= weight * (adjointTransposeTimes(a.lever_from_com_W, F_spring) +
+                                    adjointTransposeTimes(p_G - in.com.position_W, F_G));
       w.object_twist_d += weight * a.planned.twist_W;
       w.object_accel_d += weight * a.planned.acceleration_W;
     }
   }
+  /// D dv with both dampings diagonal in the frame R_W_K.
+  static Vector6 dampingWrench(const Compliance6& c, const Vector6& dv, const Matrix3& R_W_K) {
+    Vector6 F;
+    F.head<3>() = R_W_K * c.damping_translational_Ns_m.cwiseProduct(R_W_K.transpose() * dv.head<3>());
+    F.tail<3>() = R_W_K * c.damping_rotational_Nms_rad.cwiseProduct(R_W_K.transpose() * dv.tail<3>());
+    return F;
+  }
 
   /// F_RM^cpl: translation in W against x_RM^d = R_P x^d (the set-point in the planned object
   /// frame), rotation against R_OL R_RM^d (a potential of R_RM alone).
-  void couplingCompliance(const ObjectFrames& f, ObjectWrenches& w) const {
+  void couplingCompliance(const Input& in, const DualArmFrames& F, ObjectWrenches& w) const {
+    const ObjectFrames& f = F.grasp;
     const FrameReference rel = relative_.sample();
-    FrameReference planned_axes;  // the planned frame's axes at the origin, turning with it
-    planned_axes.orientation_W = Quaternion(w.R_W_P);
+    const Matrix3 R_W_PG = w.R_W_P * F.X_O_G.rotation;  // the planned grasp frame's axes
+    FrameReference planned_axes;  // at the origin, turning with the plan
+    planned_axes.orientation_W = Quaternion(R_W_PG);
     planned_axes.twist_W.tail<3>() = w.object_twist_d.tail<3>();
     planned_axes.acceleration_W.tail<3>() = w.object_accel_d.tail<3>();
     FrameReference position_only = rel;
@@ -409,20 +449,21 @@ class DualArm {
     w.relative_twist_d = ref.twist_W;
     w.relative_accel_d << x_d.acceleration_W.head<3>(), R_OL * rel.acceleration_W.tail<3>() + w_OL.cross(w_rel_d);
     w.relative_position_d = x_d.position_W;
-    w.relative = complianceWrenchInFrame(f.relative_position_W, f.Q_W_OR, f.relative_twist_W, ref, config_.coupling, w.R_W_P);
+    w.relative = complianceWrenchInFrame(f.relative_position_W, f.Q_W_OR, f.relative_twist_W, ref, *in.coupling_gains, R_W_PG);
   }
 
-  /// F_o^dyn = ff (M_o vdot_o^d + C_o(w_O) v_o^d) + g_o.
-  void objectModel(const Input& in, const ObjectFrames& f, ObjectWrenches& w) {
+  /// F_o^dyn = ff (M_o vdot_o^d + C_o(w_O) v_o^d) + g_o, at H_O.
+  void objectModel(const Input& in, const DualArmFrames& f, ObjectWrenches& w) {
     dynamics_.evaluate(inertia_now_, f.X_W_O.rotation);
     w.model = dynamics_.gravityWrench();
     if (in.feedforward_scale > 0.0)
       w.model += in.feedforward_scale * dynamics_.inertialWrench(w.object_accel_d, w.object_twist_d, f.object_twist_W.tail<3>());
   }
 
-  /// Eq. (14) and the per-hand clamp.
-  void handWrenches(const ObjectFrames& f, const ObjectWrenches& w, Output& out) const {
-    f.hands.handWrenches(Vector6(w.object - w.model), w.relative, out.wrench_right_W, out.wrench_left_W);
+  /// Eq. (14) at G, with the object's wrenches moved from H_O to G, and the per-hand clamp.
+  void handWrenches(const DualArmFrames& f, const ObjectWrenches& w, Output& out) const {
+    const Vector6 F_G = w.object_G - adjointTransposeTimes(f.offset_W, w.model);
+    f.grasp.hands.handWrenches(F_G, w.relative, out.wrench_right_W, out.wrench_left_W);
     if (clampWrench(out.wrench_right_W) | clampWrench(out.wrench_left_W)) out.flags |= kFlagHandWrenchLimited;
   }
   bool clampWrench(Vector6& F) const {
@@ -433,12 +474,19 @@ class DualArm {
     return clamped;
   }
 
-  /// (v_R^d, v_L^d) = T~^-1 (v_o^d, v_RM^d) and the rates (T~^-1 a + d/dt(T~^-1) v).
-  void handMotion(const ObjectFrames& f, const ObjectWrenches& w, Output& out) const {
+  /// (v_R^d, v_L^d) = T~^-1 (v_g^d, v_RM^d) and the rates (T~^-1 a + d/dt(T~^-1) v), with v_g^d
+  /// the motion of G carried rigidly by the planned H_O.
+  void handMotion(const DualArmFrames& f, const ObjectWrenches& w, Output& out) const {
+    FrameReference planned_O;
+    planned_O.orientation_W = Quaternion(w.R_W_P);
+    planned_O.twist_W = w.object_twist_d;
+    planned_O.acceleration_W = w.object_accel_d;
+    FrameReference G_in_O = referenceAt(f.X_O_G);
+    const FrameReference planned_G = attachToFrame(planned_O, G_in_O);
     Vector6 vR, vL, aR, aL, dR, dL;
-    f.hands.toHands(w.object_twist_d, w.relative_twist_d, vR, vL);
-    f.hands.toHands(w.object_accel_d, w.relative_accel_d, aR, aL);
-    f.hands.toHandsDot(w.object_twist_d, w.relative_twist_d, dR, dL);
+    f.grasp.hands.toHands(planned_G.twist_W, w.relative_twist_d, vR, vL);
+    f.grasp.hands.toHands(planned_G.acceleration_W, w.relative_accel_d, aR, aL);
+    f.grasp.hands.toHandsDot(planned_G.twist_W, w.relative_twist_d, dR, dL);
     out.motion_right.twist_W = vR;
     out.motion_right.acceleration_W = aR + dR;
     out.motion_left.twist_W = vL;
@@ -446,7 +494,8 @@ class DualArm {
   }
 
   /// While holding: the hands leaving their band around the grasp means the object is gone.
-  void monitorGrasp(const ObjectFrames& f, Output& out) {
+  void monitorGrasp(const DualArmFrames& F, Output& out) {
+    const ObjectFrames& f = F.grasp;
     if (phase_ != DualArmPhase::kHold || !monitor_armed_) return;
     if (monitor_capture_) {
       grasp_relative_O_ = f.X_W_O.rotation.transpose() * f.relative_position_W;
@@ -467,7 +516,7 @@ class DualArm {
     out.release_event = true;
   }
 
-  void record(const ObjectFrames& f, const ObjectWrenches& w, const Output& out) {
+  void record(const DualArmFrames& f, const ObjectWrenches& w, const Output& out) {
     DualArmTelemetry& t = telemetry_;
     t.phase = phase_;
     t.blend = blend_.value;
@@ -478,7 +527,7 @@ class DualArm {
     t.X_W_object_desired = w.X_W_D;
     t.object_twist_W = f.object_twist_W;
     t.object_twist_desired_W = w.object_twist_d;
-    t.relative_position_W = f.relative_position_W;
+    t.relative_position_W = f.grasp.relative_position_W;
     t.relative_position_desired_W = w.relative_position_d;
     t.object_wrench_W = w.object;
     t.relative_wrench_W = w.relative;
@@ -494,7 +543,8 @@ class DualArm {
   Ramp blend_{0.0, 0.0, 1.0};
   Ramp gamma_{0.5, 0.5, 1.0};
   double gamma_rate_ = 0.0;
-  GraspOffsets offsets_{};
+  GraspOffsets grasp_offsets_{};  ///< X_RG, X_LG: the grasp frame G in each TCP frame
+  Pose X_GO_{};                    ///< H_O in G (readjustable)
   ObjectReference reference_{};
   PoseTrajectory relative_{};
   ObjectInertia inertia_from_{}, inertia_to_{}, inertia_now_{}, inertia_base_{};
@@ -504,7 +554,6 @@ class DualArm {
   ObjectDynamics dynamics_{};
   bool monitor_armed_ = false, monitor_capture_ = false, grasp_lost_ = false;
   Vector3 grasp_relative_O_ = Vector3::Zero();  ///< x_RM in H_O when the monitor armed
-  FrameReference relative_base_{};
   Quaternion grasp_orientation_ = Quaternion::Identity();
   DualArmTelemetry telemetry_{};
 };

@@ -1,8 +1,8 @@
 #pragma once
 /// Configuration of the dual-arm object task (paper Sec. IV; controller-spec "Virtual object"):
-/// which two end-effectors hold the object, the object compliance K_o, D_o (between H_O and
-/// H_D), the coupling compliance K_c, D_c (on H_RM), the load share gamma, the object model,
-/// and the ramps and limits of the phase machine. Validated at configure time; the runtime
+/// which two end-effectors hold the object, the load share gamma, the anchor of H_D, and the
+/// ramps and limits of the phase machine (the object and coupling compliances K_o, D_o, K_c,
+/// D_c are runtime gains: BalanceGains::object, ::coupling). Validated at configure time; the runtime
 /// commands (BalanceController::beginApproach, setLoadShare, ...) check their arguments the
 /// same way and name the field on an error.
 #include <cstdint>
@@ -31,11 +31,7 @@ enum class DualArmPhase : std::uint8_t {
 struct DualArmConfig {
   int right_hand = -1;  ///< end-effector slot (index into BalanceConfig::end_effectors); -1 = no task
   int left_hand = -1;
-  /// K_o, D_o: translational stiffness and all damping diagonal in the planned object frame,
-  /// rotational stiffness in the desired frame (quaternion potential, compliance.hpp).
-  Compliance6 object;
-  /// K_c, D_c on H_RM (same frame conventions; the rotational spring is on R_RM).
-  Compliance6 coupling;
+  // K_o, D_o and K_c, D_c are runtime gains: BalanceGains::object and ::coupling.
   double load_share = 0.5;            ///< gamma at activation, in [0, 1]
   ObjectAnchor anchor = ObjectAnchor::kCom;  ///< default attachment of H_D
   double blend_s = 0.5;               ///< individual <-> object compliance blend

@@ -66,10 +66,11 @@ class Feedforward {
   /// F_ff and tau_ff for the desired motion of `in`, after a successful factor() of the same
   /// frames; on an invalid factorisation both are 0 and the result is kSingular.
   template <int NF>
-  Status evaluate(const Data<NJ, NF>& data, const FeedforwardInput<NJ, NE>& in, Vector6& F_ff, VectorN<NJ>& tau_ff) const {
+  Status evaluate(const Data<NJ, NF>& data, const FeedforwardInput<NJ, NE>& in, Vector6& F_ff, VectorN<NJ>& tau_ff) {
     if (!lu_.valid()) {
       F_ff.setZero();
       tau_ff.setZero();
+      qdot_d_.setZero();
       return Status::kSingular;
     }
     VectorN<NJ> rhs = VectorN<NJ>::Zero();
@@ -77,7 +78,8 @@ class Feedforward {
       const auto f = static_cast<std::size_t>(in.frames[static_cast<std::size_t>(i)]);
       rhs.template segment<6>(6 * i) = in.twist_W[static_cast<std::size_t>(i)] - data.frame_adjoint_com[f] * in.com_twist_W;
     }
-    const VectorN<NJ> qdot_d = lu_.solve(rhs);
+    qdot_d_ = lu_.solve(rhs);
+    const VectorN<NJ>& qdot_d = qdot_d_;
     rhs.setZero();
     for (int i = 0; i < NE; ++i) {
       const auto f = static_cast<std::size_t>(in.frames[static_cast<std::size_t>(i)]);
@@ -111,6 +113,9 @@ class Feedforward {
     return evaluate(data, in, F_ff, tau_ff);
   }
 
+  /// qdot^d of the last evaluate(): the joint rates of the desired motion (T^-1 v^d), e.g.
+  /// for the drive-damping compensation of the controller.
+  const VectorN<NJ>& desiredJointVelocity() const { return qdot_d_; }
   /// How far [J; Z] was from singular at the last compute (SmallLu::minPivotRatio).
   double pivotRatio() const { return lu_.minPivotRatio(); }
   /// The last J_ext = [J; Z] (for the tests and the null-space checks).
@@ -119,6 +124,7 @@ class Feedforward {
  private:
   MatrixRC<NJ, NJ> J_ext_ = MatrixRC<NJ, NJ>::Zero();
   SmallLu<NJ> lu_{};
+  VectorN<NJ> qdot_d_ = VectorN<NJ>::Zero();
 };
 
 }  // namespace wbc::control

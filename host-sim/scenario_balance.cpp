@@ -1,0 +1,112 @@
+// The balancing scenarios (paper Sec. III, the controller of [6]): stand, a CoM sway with the
+// feedforward on or off, pushes at the pelvis, single support.
+#include <cmath>
+
+#include "scenario_script.hpp"
+
+namespace wbc::sim {
+namespace {
+
+/// The push: "from the front" pushes the robot backwards (-x), "from the left" to the right (-y).
+Eigen::Vector3d pushVector(PushDirection d) {
+  switch (d) {
+    case PushDirection::kFront: return Eigen::Vector3d(-1, 0, 0);
+    case PushDirection::kBack: return Eigen::Vector3d(1, 0, 0);
+    case PushDirection::kLeft: return Eigen::Vector3d(0, -1, 0);
+    case PushDirection::kRight: return Eigen::Vector3d(0, 1, 0);
+  }
+  return Eigen::Vector3d::Zero();
+}
+
+/// Sway reference y(t) = e(t) A sin(w t) with e a minimum-jerk fade-in over T_e: position,
+/// velocity, acceleration (all zero at t = 0).
+void swaySample(double t, double A, double f, double& y, double& v, double& a) {
+  const double Te = 2.0, w = 2.0 * M_PI * f;
+  double e = 1.0, de = 0.0, dde = 0.0;
+  if (t < Te) {
+    const double r = t / Te;
+    e = r * r * r * (10.0 - 15.0 * r + 6.0 * r * r);
+    de = 30.0 * r * r * (1.0 - 2.0 * r + r * r) / Te;
+    dde = 60.0 * r * (1.0 - 3.0 * r + 2.0 * r * r) / (Te * Te);
+  }
+  const double s = std::sin(w * t), c = std::cos(w * t);
+  y = e * A * s;
+  v = de * A * s + e * A * w * c;
+  a = dde * A * s + 2.0 * de * A * w * c - e * A * w * w * s;
+}
+
+class StandScript final : public ScenarioScript {
+ public:
+  double defaultDuration() const override { return 30.0; }
+  double evaluationStart(double) const override { return 2.0; }
+  void command(ScenarioContext&) override {}
+  bool stopAfterFall(double, double) const override { return false; }
+};
+
+class SwayScript final : public ScenarioScript {
+ public:
+  double defaultDuration() const override { return 12.0; }
+  double evaluationStart(double) const override { return 4.0; }
+  void command(ScenarioContext& ctx) override {
+    double y, v, a;
+    swaySample(ctx.t, ctx.options.sway_amplitude_m, ctx.options.sway_frequency_Hz, y, v, a);
+    const Eigen::Vector3d& c0 = ctx.com0_desired;
+    ctx.controller.setComTrajectory(Eigen::Vector3d(c0.x(), c0.y() + y, c0.z()), Eigen::Vector3d(0, v, 0),
+                                    Eigen::Vector3d(0, a, 0));
+  }
+  double comError(const Eigen::Vector3d& com, const Eigen::Vector3d& des) const override { return std::abs(com.y() - des.y()); }
+};
+
+class PushScript final : public ScenarioScript {
+ public:
+  double defaultDuration() const override { return 6.0; }
+  double evaluationStart(double duration_s) const override { return duration_s; }
+  void command(ScenarioContext& ctx) override {
+    const ScenarioOptions& o = ctx.options;
+    const bool on = ctx.t >= o.push_start_s && ctx.t < o.push_start_s + o.push_duration_s;
+    ctx.push_force_N = on ? o.push_force_N : 0.0;
+    ctx.plant.setExternalForce(ctx.push_force_N * pushVector(o.push_direction));
+  }
+  bool stopAfterFall(double, double) const override { return true; }
+};
+
+class SingleSupportScript final : public ScenarioScript {
+ public:
+  double defaultDuration() const override { return 9.0; }
+  double evaluationStart(double duration_s) const override { return duration_s; }
+  void start(ScenarioContext& ctx) override {
+    left_sole_ = ctx.controller.data().X_world_frame[tl::kLeftSole].translation;
+    right_sole0_ = ctx.truth.sole_position_W[1];
+  }
+  void command(ScenarioContext& ctx) override {
+    // Shift the CoM over the left sole (2 s), unload the right foot (0.5 s), lift it 5 cm (1 s).
+    const auto k = std::lround(ctx.t * 1000.0);
+    const Eigen::Vector3d& c0 = ctx.com0_desired;
+    if (k == 1000) ctx.controller.setComSetpoint(Eigen::Vector3d(left_sole_.x() + 0.01, left_sole_.y() - 0.01, c0.z()), 2.0);
+    if (k == 3500) ctx.controller.requestLiftOff(tl::kEeRightFoot, 0.5);
+    if (k == 4200) ctx.controller.moveEndEffector(tl::kEeRightFoot, Eigen::Vector3d(0, 0, 0.05), 1.0);
+  }
+  void finish(ScenarioContext& ctx) override {
+    const GroundTruth& t = ctx.truth;
+    ctx.result.lifted_foot_height_m = t.sole_position_W[1].z() - right_sole0_.z();
+    const double fz = t.foot_wrench_W[0][2] + t.foot_wrench_W[1][2];
+    ctx.result.stance_load_fraction = fz > 1.0 ? t.foot_wrench_W[0][2] / fz : 0.0;
+  }
+
+ private:
+  Eigen::Vector3d left_sole_ = Eigen::Vector3d::Zero(), right_sole0_ = Eigen::Vector3d::Zero();
+};
+
+}  // namespace
+
+std::unique_ptr<ScenarioScript> makeBalanceScript(const ScenarioOptions& o) {
+  switch (o.kind) {
+    case ScenarioKind::kStand: return std::make_unique<StandScript>();
+    case ScenarioKind::kSway: return std::make_unique<SwayScript>();
+    case ScenarioKind::kPush: return std::make_unique<PushScript>();
+    case ScenarioKind::kSingleSupport: return std::make_unique<SingleSupportScript>();
+    default: return nullptr;
+  }
+}
+
+}  // namespace wbc::sim
