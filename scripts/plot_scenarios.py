@@ -119,6 +119,7 @@ def exp_a_plot(on, off, out):
         a2.set_ylabel("error [mm]", color="b")
         a.set_ylabel("z - start [mm]")
         a.set_title(f"exp_a (paper Fig. 5): the object frame 25 cm up in 0.5 s, {title}")
+        a.set_xlim(3.5, 6.5)
         a.legend(loc="upper left", fontsize=8)
     ax[1].set_xlabel("t [s]")
     fig.tight_layout()
@@ -181,6 +182,10 @@ def object_plot(name, d, out):
     """Grasp, sweep, combined: the object against H_D, the hands' loads, the CoM."""
     t = d["t"]
     fig, ax = plt.subplots(3, 1, figsize=(10, 9), sharex=True)
+    # The object columns are 0 until the task starts: plot from there, relative to that pose.
+    first = next((i for i, v in enumerate(d["obj_des_z"]) if v != 0.0), 0)
+    t = t[first:]
+    d = {k: v[first:] for k, v in d.items()}
     for axis, c in zip("xyz", ("tab:blue", "tab:orange", "tab:green")):
         base = d["obj_des_" + axis][0]
         ax[0].plot(t, [1e3 * (v - base) for v in d["obj_" + axis]], color=c, label=f"object {axis} (truth)")
