@@ -135,8 +135,10 @@ struct SupportPolygon {
       for (int r = 0; r < count; ++r) {
         const double cross = (px[static_cast<std::size_t>(q)] - px[static_cast<std::size_t>(p)]) * (py[static_cast<std::size_t>(r)] - py[static_cast<std::size_t>(p)]) -
                              (py[static_cast<std::size_t>(q)] - py[static_cast<std::size_t>(p)]) * (px[static_cast<std::size_t>(r)] - px[static_cast<std::size_t>(p)]);
-        const double dq = std::hypot(px[static_cast<std::size_t>(q)] - px[static_cast<std::size_t>(p)], py[static_cast<std::size_t>(q)] - py[static_cast<std::size_t>(p)]);
-        const double dr = std::hypot(px[static_cast<std::size_t>(r)] - px[static_cast<std::size_t>(p)], py[static_cast<std::size_t>(r)] - py[static_cast<std::size_t>(p)]);
+        // Squared distances: only compared (std::hypot was 6k instructions per step here).
+        const double dqx = px[static_cast<std::size_t>(q)] - px[static_cast<std::size_t>(p)], dqy = py[static_cast<std::size_t>(q)] - py[static_cast<std::size_t>(p)];
+        const double drx = px[static_cast<std::size_t>(r)] - px[static_cast<std::size_t>(p)], dry = py[static_cast<std::size_t>(r)] - py[static_cast<std::size_t>(p)];
+        const double dq = dqx * dqx + dqy * dqy, dr = drx * drx + dry * dry;
         // r right of p->q: wrap tighter (counter-clockwise hull); collinear: take the farther.
         if (cross < 0.0 || (cross == 0.0 && dr > dq)) q = r;
       }
@@ -147,12 +149,12 @@ struct SupportPolygon {
   /// Largest distance of (px, py) outside the hull edges (<= 0 inside). +inf for an empty hull.
   double outsideDistance(double px, double py) const {
     if (size == 0) return 1e300;
-    if (size == 1) return std::hypot(px - x[0], py - y[0]);
+    if (size == 1) return std::sqrt((px - x[0]) * (px - x[0]) + (py - y[0]) * (py - y[0]));
     double worst = -1e300;
     for (int i = 0; i < size; ++i) {
       const auto a = static_cast<std::size_t>(i), b = static_cast<std::size_t>((i + 1) % size);
       const double ex = x[b] - x[a], ey = y[b] - y[a];
-      const double len = std::hypot(ex, ey);
+      const double len = std::sqrt(ex * ex + ey * ey);
       if (len < 1e-12) continue;
       // Counter-clockwise hull: the outward normal of edge a->b is (ey, -ex) / len.
       const double d = ((px - x[a]) * ey - (py - y[a]) * ex) / len;

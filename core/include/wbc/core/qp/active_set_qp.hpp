@@ -360,8 +360,12 @@ QpStatus ActiveSetQp<N, E, I>::reject(Result& result, QpStatus status) {
 
 template <int N, int E, int I>
 bool ActiveSetQp<N, E, I>::inputIsFinite(const Problem& p) const {
-  return p.H.allFinite() && p.g.allFinite() && p.A_eq.topRows(m_eq_).allFinite() &&
-         p.b_eq.head(m_eq_).allFinite() && p.A_in.topRows(m_in_).allFinite() && p.b_in.head(m_in_).allFinite();
+  // x - x is 0 for every finite x and NaN for NaN or +-Inf, and a NaN survives the sum: one
+  // vectorised pass per block instead of allFinite()'s two comparisons per element.
+  const auto zero = [](const auto& m) { return (m.array() - m.array()).sum(); };
+  const double s = zero(p.H) + zero(p.g) + zero(p.A_eq.topRows(m_eq_)) + zero(p.b_eq.head(m_eq_)) +
+                   zero(p.A_in.topRows(m_in_)) + zero(p.b_in.head(m_in_));
+  return s == 0.0;
 }
 
 template <int N, int E, int I>
