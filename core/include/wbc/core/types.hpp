@@ -5,6 +5,9 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <array>
+#include <cstddef>
+
 namespace wbc {
 
 using Vector3 = Eigen::Matrix<double, 3, 1>;
@@ -17,5 +20,14 @@ template <int N>
 using VectorN = Eigen::Matrix<double, N, 1>;
 template <int R, int C>
 using MatrixRC = Eigen::Matrix<double, R, C>;
+
+/// An array of zero matrices. `std::array<Vector6, N> a{}` does NOT zero: Eigen's default
+/// constructor leaves the coefficients uninitialised (an armhf run read the garbage).
+template <typename M, std::size_t N>
+std::array<M, N> zeroArray() {
+  std::array<M, N> a;
+  for (auto& m : a) m.setZero();
+  return a;
+}
 
 }  // namespace wbc

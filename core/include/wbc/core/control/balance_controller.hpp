@@ -291,7 +291,7 @@ class BalanceController {
     FrameReference com_desired;    ///< x_c^d, R_d with their rates
     FrameReference com_estimated;  ///< x_c, R_hip with (xdot_c, w_b)
     Vector6 F_c = Vector6::Zero();  ///< F_c^cpl (+ the object's reaction)
-    std::array<Vector6, NE> F{};
+    std::array<Vector6, NE> F = zeroArray<Vector6, NE>();
     FeedforwardInput<NJ, NE> ff_in;
     double ff_scale = 0.0, pivot_ratio = 0.0;
     Vector6 F_ff = Vector6::Zero();

@@ -20,8 +20,8 @@ struct BalanceTelemetry {
   Vector6 feedforward_wrench = Vector6::Zero();     ///< F_ff (scaled by the ramp)
   Vector6 desired_com_wrench = Vector6::Zero();     ///< W given to the QP
   Vector6 achieved_com_wrench = Vector6::Zero();    ///< sum_bal Ad^T F_bal + the interaction share
-  std::array<Vector6, NE> wrench_W{};               ///< F_i (balancing: QP; interaction: compliance / eq. 14)
-  std::array<Vector3, NE> cop_sole{};               ///< CoP of balancing wrenches, sole frame
+  std::array<Vector6, NE> wrench_W = zeroArray<Vector6, NE>();  ///< F_i (balancing: QP; interaction: compliance / eq. 14)
+  std::array<Vector3, NE> cop_sole = zeroArray<Vector3, NE>();  ///< CoP of balancing wrenches, sole frame
   std::array<EndEffectorRole, NE> role{};
   std::array<double, NE> load{};
   std::array<bool, NE> in_stance{};

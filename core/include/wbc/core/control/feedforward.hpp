@@ -38,8 +38,8 @@ struct FeedforwardInput {
   std::array<int, kNz> null_joints{};
   Vector6 com_twist_W = Vector6::Zero();          ///< v_c^d
   Vector6 com_acceleration_W = Vector6::Zero();   ///< d/dt v_c^d
-  std::array<Vector6, NE> twist_W{};              ///< v_i^d (0 for standing feet)
-  std::array<Vector6, NE> acceleration_W{};       ///< d/dt v_i^d
+  std::array<Vector6, NE> twist_W = zeroArray<Vector6, NE>();  ///< v_i^d (0 for standing feet)
+  std::array<Vector6, NE> acceleration_W = zeroArray<Vector6, NE>();  ///< d/dt v_i^d
 };
 
 template <int NJ, int NE>
