@@ -1,11 +1,17 @@
-// The scenario runner: builds the plant and the core controller, closes the loop at 1 kHz
-// with zero-order hold through the HAL devices, lets the scenario's script command and judge,
-// and writes the CSV log.
+// The scenario runner: checks the options and the plant's robot, builds the plant and the
+// core controller, closes the loop at 1 kHz with zero-order hold through the HAL devices, lets
+// the scenario's script command and judge, and writes the CSV log.
 #include "scenario.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <memory>
 #include <stdexcept>
@@ -13,6 +19,7 @@
 #include "scenario_script.hpp"
 #include "sim_devices.hpp"
 #include "simbody_plant.hpp"
+#include "urdf_loader.hpp"
 
 #ifndef WBC_TORO_URDF
 #error "WBC_TORO_URDF must name models/toro_like.urdf"
@@ -27,17 +34,181 @@ constexpr ScenarioKind kAllKinds[] = {ScenarioKind::kStand, ScenarioKind::kSway,
                                       ScenarioKind::kExpB,  ScenarioKind::kExpC,  ScenarioKind::kSweep,
                                       ScenarioKind::kCombined};
 
+/// The control period every script runs at (PlantConfig's default; no script changes it).
+const double kControlPeriodS = PlantConfig{}.control_period_s;
+
+std::string seconds(double s) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.10g s", s);
+  return b;
+}
+
 void validate(const ScenarioOptions& o) {
   const auto bad = [](const std::string& what) { throw std::invalid_argument("scenario option " + what); };
   if (!(o.duration_s >= 0.0) || !std::isfinite(o.duration_s)) bad("duration_s must be >= 0 (0 = default)");
+  if (o.duration_s > 0.0 && o.duration_s < kControlPeriodS)
+    bad("duration_s " + seconds(o.duration_s) + " is shorter than one control period (" + seconds(kControlPeriodS) + ")");
+  if (o.duration_s > kMaxDurationS) bad("duration_s " + seconds(o.duration_s) + " is longer than the maximum " + seconds(kMaxDurationS));
   if (!(o.sway_amplitude_m >= 0.0 && o.sway_amplitude_m <= 0.2)) bad("sway_amplitude_m must be in [0, 0.2] m");
   if (!(o.sway_frequency_Hz > 0.0 && o.sway_frequency_Hz <= 5.0)) bad("sway_frequency_Hz must be in (0, 5] Hz");
   if (!(o.push_force_N >= 0.0 && o.push_force_N <= 5000.0)) bad("push_force_N must be in [0, 5000] N");
   if (!(o.push_duration_s > 0.0 && o.push_duration_s <= 2.0)) bad("push_duration_s must be in (0, 2] s");
-  if (!(o.push_start_s >= 0.5) || !std::isfinite(o.push_start_s)) bad("push_start_s must be >= 0.5 s");
+  if (o.push_duration_s < kControlPeriodS)
+    bad("push_duration_s " + seconds(o.push_duration_s) + " is shorter than one control period (" + seconds(kControlPeriodS) + ")");
+  if (!(o.push_start_s >= 0.5) || !std::isfinite(o.push_start_s) || o.push_start_s > kMaxDurationS)
+    bad("push_start_s must be in [0.5, " + seconds(kMaxDurationS) + "]");
   if (o.sensor_latency_cycles < 0 || o.sensor_latency_cycles > 50) bad("sensor_latency_cycles must be in [0, 50]");
-  if (o.log_every < 1) bad("log_every must be >= 1");
+  if (o.log_every < 1 || o.log_every > 1000000) bad("log_every must be in [1, 1000000]");
 }
+
+std::unique_ptr<ScenarioScript> makeScript(const ScenarioOptions& o) {
+  std::unique_ptr<ScenarioScript> script = isDualArm(o.kind) ? makeDualArmScript(o) : makeBalanceScript(o);
+  if (!script) throw std::invalid_argument("scenario option kind: unknown scenario");
+  return script;
+}
+
+/// The duration an event needs: the cycle at its time (an instant), or every cycle of its window.
+double neededDuration(const PlannedEvent& e) { return e.until_s > e.at_s ? e.until_s : e.at_s + kControlPeriodS; }
+
+void checkPlannedEvents(const ScenarioOptions& o, const ScenarioScript& script) {
+  if (o.partial_run) return;
+  const double duration = o.duration_s > 0.0 ? o.duration_s : script.defaultDuration();
+  const auto cycles = static_cast<double>(std::llround(duration / kControlPeriodS));
+  for (const PlannedEvent& e : script.plannedEvents(o)) {
+    const double need = neededDuration(e);
+    if (cycles * kControlPeriodS >= need - 1e-9) continue;
+    PlannedEvent latest;
+    const double minimum = minimumDuration(o, &latest);
+    std::string when = e.until_s > e.at_s ? "from " + seconds(e.at_s) + " to " + seconds(e.until_s) : "at " + seconds(e.at_s);
+    throw std::invalid_argument("scenario option duration_s " + seconds(duration) + " is too short for " +
+                                scenarioName(o.kind) + ": its planned event '" + e.what + "' (" + when +
+                                ") would not happen; the run needs duration_s >= " + seconds(minimum) +
+                                (latest.option.empty() ? std::string() : " (or a smaller " + latest.option + ")"));
+  }
+}
+
+// ---- the plant's robot against the controller's ---------------------------------------------
+
+const tl::Model& controllerModel();
+
+std::string vec(const Vector3& v) {
+  char b[96];
+  std::snprintf(b, sizeof b, "(%.9g, %.9g, %.9g)", v.x(), v.y(), v.z());
+  return b;
+}
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.9g", v);
+  return b;
+}
+bool same(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max({1.0, std::abs(a), std::abs(b)}); }
+bool same(const Vector3& a, const Vector3& b) {
+  for (int i = 0; i < 3; ++i)
+    if (!same(a[i], b[i])) return false;
+  return true;
+}
+bool same(const Matrix3& a, const Matrix3& b) {
+  for (int i = 0; i < 9; ++i)
+    if (!same(a.data()[i], b.data()[i])) return false;
+  return true;
+}
+
+/// The differences between two Models of the robot, as text ("in the plant's URDF" first).
+std::vector<std::string> compareModels(const tl::Model& p, const tl::Model& c) {
+  std::vector<std::string> d;
+  const auto differ = [&](const std::string& what, const std::string& plant, const std::string& controller) {
+    d.push_back(what + ": " + plant + " in the plant's URDF, " + controller + " in the controller's model");
+  };
+  if (std::strcmp(p.robot_name.text, c.robot_name.text) != 0)
+    differ("robot name", std::string("'") + p.robot_name.text + "'", std::string("'") + c.robot_name.text + "'");
+  for (int b = 0; b < tl::Model::kNumBodies; ++b) {
+    const std::string body = std::string("body '") + c.body_names[b].text + "'";
+    if (std::strcmp(p.body_names[b].text, c.body_names[b].text) != 0)
+      differ("body " + std::to_string(b) + " link", std::string("'") + p.body_names[b].text + "'", std::string("'") + c.body_names[b].text + "'");
+    if (p.parent[b] != c.parent[b]) differ(body + " parent body", std::to_string(p.parent[b]), std::to_string(c.parent[b]));
+    const BodyInertia &ip = p.inertia[b], &ic = c.inertia[b];
+    if (!same(ip.mass_kg, ic.mass_kg)) differ(body + " mass", num(ip.mass_kg) + " kg", num(ic.mass_kg) + " kg");
+    if (!same(ip.com, ic.com)) differ(body + " centre of mass", vec(ip.com) + " m", vec(ic.com) + " m");
+    if (!same(ip.inertia_com, ic.inertia_com))
+      differ(body + " inertia (diagonal)", vec(ip.inertia_com.diagonal()) + " kg m^2", vec(ic.inertia_com.diagonal()) + " kg m^2");
+    if (b == 0) continue;
+    const std::string joint = std::string("joint '") + c.joint_names[b - 1].text + "'";
+    if (std::strcmp(p.joint_names[b - 1].text, c.joint_names[b - 1].text) != 0)
+      differ("joint " + std::to_string(b - 1), std::string("'") + p.joint_names[b - 1].text + "'", "'" + joint + "'");
+    if (!same(p.X_parent_joint[b].translation, c.X_parent_joint[b].translation))
+      differ(joint + " origin xyz", vec(p.X_parent_joint[b].translation) + " m", vec(c.X_parent_joint[b].translation) + " m");
+    if (!same(p.X_parent_joint[b].rotation, c.X_parent_joint[b].rotation)) differ(joint + " origin rotation", "one", "another");
+    if (!same(p.joint_axis[b], c.joint_axis[b])) differ(joint + " axis", vec(p.joint_axis[b]), vec(c.joint_axis[b]));
+    const JointLimits &lp = p.limits[b - 1], &lc = c.limits[b - 1];
+    if (!same(lp.position_min_rad, lc.position_min_rad) || !same(lp.position_max_rad, lc.position_max_rad))
+      differ(joint + " position limits", "[" + num(lp.position_min_rad) + ", " + num(lp.position_max_rad) + "] rad",
+             "[" + num(lc.position_min_rad) + ", " + num(lc.position_max_rad) + "] rad");
+    if (!same(lp.velocity_max_rad_s, lc.velocity_max_rad_s))
+      differ(joint + " velocity limit", num(lp.velocity_max_rad_s) + " rad/s", num(lc.velocity_max_rad_s) + " rad/s");
+    if (!same(lp.torque_max_Nm, lc.torque_max_Nm)) differ(joint + " effort limit", num(lp.torque_max_Nm) + " N m", num(lc.torque_max_Nm) + " N m");
+  }
+  for (int f = 0; f < tl::Model::kNumFrames; ++f) {
+    const Frame &fp = p.frames[f], &fc = c.frames[f];
+    const std::string frame = std::string("frame '") + fc.name.text + "'";
+    if (std::strcmp(fp.name.text, fc.name.text) != 0) differ("frame " + std::to_string(f), std::string("'") + fp.name.text + "'", "'" + frame + "'");
+    if (fp.body != fc.body) differ(frame + " body", std::to_string(fp.body), std::to_string(fc.body));
+    if (!same(fp.X_body_frame.translation, fc.X_body_frame.translation))
+      differ(frame + " placement", vec(fp.X_body_frame.translation) + " m", vec(fc.X_body_frame.translation) + " m");
+    if (!same(fp.X_body_frame.rotation, fc.X_body_frame.rotation)) differ(frame + " orientation", "one", "another");
+    if (fp.has_rectangle != fc.has_rectangle || !same(fp.rectangle_length_m, fc.rectangle_length_m) ||
+        !same(fp.rectangle_width_m, fc.rectangle_width_m))
+      differ(frame + " sole rectangle", num(fp.rectangle_length_m) + " x " + num(fp.rectangle_width_m) + " m",
+             num(fc.rectangle_length_m) + " x " + num(fc.rectangle_width_m) + " m");
+  }
+  if (d.empty() && !same(p.total_mass_kg, c.total_mass_kg))
+    differ("total mass", num(p.total_mass_kg) + " kg", num(c.total_mass_kg) + " kg");
+  return d;
+}
+
+/// Step times, us, in a fixed-size histogram: bins 0.5 % wide from 0.01 us to 10 s (about 4200
+/// bins, 33 kB), whatever the duration. A percentile is its bin's geometric centre, clamped to
+/// the observed range.
+class StepTimeHistogram {
+ public:
+  StepTimeHistogram() : bins_(static_cast<std::size_t>(std::ceil(std::log(kHigh / kLow) / std::log(kRatio))) + 2, 0) {}
+  void add(double us) {
+    ++n_;
+    min_ = n_ == 1 ? us : std::min(min_, us);
+    max_ = n_ == 1 ? us : std::max(max_, us);
+    std::size_t i = 0;
+    if (us >= kHigh) {
+      i = bins_.size() - 1;
+    } else if (us > kLow) {
+      i = 1 + static_cast<std::size_t>(std::log(us / kLow) / std::log(kRatio));
+      i = std::min(i, bins_.size() - 2);
+    }
+    ++bins_[i];
+  }
+  std::uint64_t count() const { return n_; }
+  double max() const { return n_ ? max_ : 0.0; }
+  /// The k-th smallest sample (k = floor(p (n - 1))), to the bin's width.
+  double percentile(double p) const {
+    if (n_ == 0) return 0.0;
+    const auto k = static_cast<std::uint64_t>(std::floor(p * static_cast<double>(n_ - 1)));
+    std::uint64_t seen = 0;
+    for (std::size_t i = 0; i < bins_.size(); ++i) {
+      seen += bins_[i];
+      if (seen > k) {
+        double v = kLow;
+        if (i == bins_.size() - 1) v = kHigh;
+        else if (i > 0) v = kLow * std::pow(kRatio, static_cast<double>(i) - 0.5);
+        return std::clamp(v, min_, max_);
+      }
+    }
+    return max_;
+  }
+
+ private:
+  static constexpr double kLow = 0.01, kHigh = 1e7, kRatio = 1.005;
+  std::vector<std::uint64_t> bins_;
+  std::uint64_t n_ = 0;
+  double min_ = 0.0, max_ = 0.0;
+};
 
 void configureSensors(const ScenarioOptions& o, PlantConfig& pc) {
   pc.sensor_latency_cycles = o.sensor_latency_cycles;
@@ -64,20 +235,19 @@ const tl::Model& controllerModel() {
   return model;
 }
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  const auto k = static_cast<std::size_t>(std::min<double>(static_cast<double>(v.size() - 1), p * static_cast<double>(v.size() - 1)));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
-}
-
 /// The CSV log: one row every log_every cycles, truth and the controller's view side by side.
+/// Written as PATH.part and renamed to PATH by finish() (after a flush, a checked close and an
+/// fsync); every row is checked, so a full disk stops the run with an OutputError naming the
+/// file. Destroyed without finish() (an error), it removes the partial file.
 class CsvLog {
  public:
-  explicit CsvLog(const std::string& path) {
+  explicit CsvLog(const std::string& path) : path_(path), part_(path + ".part") {
     if (path.empty()) return;
-    f_.open(path);
-    if (!f_) throw std::invalid_argument("cannot write " + path);
+    f_.open(part_, std::ios::out | std::ios::trunc);
+    if (!f_) {
+      const int e = errno;
+      throw std::invalid_argument("cannot write " + part_ + " (the log " + path_ + "): " + std::strerror(e));
+    }
     f_ << "t,com_x,com_y,com_z,com_des_x,com_des_y,com_des_z,com_est_x,com_est_y,com_est_z,"
           "fz_left,fz_right,cop_left_x,cop_left_y,cop_right_x,cop_right_y,"
           "cmd_fz_left,cmd_fz_right,cmd_cop_left_x,cmd_cop_left_y,cmd_cop_right_x,cmd_cop_right_y,"
@@ -86,8 +256,29 @@ class CsvLog {
           "obj_x,obj_y,obj_z,obj_des_x,obj_des_y,obj_des_z,obj_est_x,obj_est_y,obj_est_z,obj_err,"
           "hand_fz_right,hand_fz_left,cmd_hand_fz_right,cmd_hand_fz_left,gamma,dual_arm_phase,slip_right,slip_left,"
           "q_r_shoulder_pitch,q_r_shoulder_roll,q_r_shoulder_yaw,q_r_elbow,q_r_wrist_roll,q_r_wrist_pitch\n";
+    check("write");
+  }
+  CsvLog(const CsvLog&) = delete;
+  CsvLog& operator=(const CsvLog&) = delete;
+  ~CsvLog() {
+    if (path_.empty() || finished_) return;
+    if (f_.is_open()) f_.close();
+    std::remove(part_.c_str());
   }
   bool open() const { return f_.is_open(); }
+  /// Flush, close, fsync and rename PATH.part to PATH; throws OutputError on any failure.
+  void finish() {
+    if (path_.empty() || finished_) return;
+    f_.flush();
+    check("write");
+    f_.close();
+    check("close");
+    const int fd = ::open(part_.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0 || ::fsync(fd) != 0) fail("sync");
+    ::close(fd);
+    if (std::rename(part_.c_str(), path_.c_str()) != 0) fail("rename to " + path_);
+    finished_ = true;
+  }
   void row(double t, const ScenarioContext& ctx, const tl::Command& cmd, double step_us, double tilt,
            const ObjectLogRow& obj) {
     const GroundTruth& g = ctx.truth;
@@ -111,10 +302,23 @@ class CsvLog {
        << obj.gamma << ',' << obj.phase << ',' << obj.slip_right_m << ',' << obj.slip_left_m;
     for (int j = 13; j < 19; ++j) f_ << ',' << g.joint_position_rad[j];
     f_ << '\n';
+    check("write");
   }
 
  private:
+  void check(const std::string& what) {
+    if (!f_) fail(what);
+  }
+  [[noreturn]] void fail(const std::string& what) {
+    const int e = errno;
+    if (f_.is_open()) f_.close();
+    std::remove(part_.c_str());
+    throw OutputError("cannot " + what + " " + part_ + " (the log " + path_ + "): " + (e != 0 ? std::strerror(e) : "I/O error") +
+                      "; the partial file was removed");
+  }
+  std::string path_, part_;
   std::ofstream f_;
+  bool finished_ = false;
 };
 
 }  // namespace
@@ -170,14 +374,55 @@ bool isDualArm(ScenarioKind kind) {
 
 std::string defaultUrdfPath() { return WBC_TORO_URDF; }
 
+std::string controllerModelSource() { return WBC_TORO_URDF; }  // core/CMakeLists.txt: WBC_URDF, the same file
+
+double scenarioDuration(const ScenarioOptions& o) { return o.duration_s > 0.0 ? o.duration_s : makeScript(o)->defaultDuration(); }
+
+std::vector<PlannedEvent> plannedEvents(const ScenarioOptions& o) { return makeScript(o)->plannedEvents(o); }
+
+double minimumDuration(const ScenarioOptions& o, PlannedEvent* latest) {
+  double need = 0.0;
+  for (const PlannedEvent& e : plannedEvents(o)) {
+    if (neededDuration(e) <= need) continue;
+    need = neededDuration(e);
+    if (latest != nullptr) *latest = e;
+  }
+  return need;
+}
+
+void checkOptions(const ScenarioOptions& o) {
+  validate(o);
+  checkPlannedEvents(o, *makeScript(o));
+}
+
+std::vector<std::string> compareWithControllerModel(const std::string& urdf_path) {
+  auto plant_model = std::make_unique<tl::Model>();
+  try {
+    tools::loadModel(urdf_path, tl::kDescription, *plant_model);
+  } catch (const std::exception& e) {
+    throw ModelMismatchError("the plant's URDF is rejected: " + std::string(e.what()));
+  }
+  return compareModels(*plant_model, controllerModel());
+}
+
 ScenarioResult runScenario(const ScenarioOptions& o) {
   validate(o);
-  std::unique_ptr<ScenarioScript> script = isDualArm(o.kind) ? makeDualArmScript(o) : makeBalanceScript(o);
-  if (!script) throw std::invalid_argument("scenario option kind: unknown scenario");
+  std::unique_ptr<ScenarioScript> script = makeScript(o);
+  checkPlannedEvents(o, *script);
   const double duration = o.duration_s > 0.0 ? o.duration_s : script->defaultDuration();
 
   PlantConfig pc;
   pc.urdf_path = o.urdf_path.empty() ? defaultUrdfPath() : o.urdf_path;
+  // The plant must be the robot compiled into the controller, unless the options say otherwise
+  // (then the plant's own loader still refuses invalid masses and inertias).
+  const std::vector<std::string> differences =
+      o.plant_difference.deliberate ? std::vector<std::string>{} : compareWithControllerModel(pc.urdf_path);
+  if (!differences.empty()) {
+    std::string text = "the plant's URDF " + pc.urdf_path + " is not the robot compiled into the controller (generated at build time from " +
+                       controllerModelSource() + "): " + differences.front();
+    if (differences.size() > 1) text += " (and " + std::to_string(differences.size() - 1) + " more differences)";
+    throw ModelMismatchError(text);
+  }
   configureSensors(o, pc);
   script->configurePlant(pc);
   SimbodyPlant plant(pc);
@@ -231,8 +476,7 @@ ScenarioResult runScenario(const ScenarioOptions& o) {
   const double dt = plant.config().control_period_s;
   const std::uint64_t period_ns = plant.controlPeriodNs();
   const auto cycles = static_cast<std::uint64_t>(std::llround(duration / dt));
-  std::vector<double> step_us;
-  step_us.reserve(static_cast<std::size_t>(cycles));
+  StepTimeHistogram step_us;  // bounded memory, whatever the duration
   double err_sq = 0.0;
   std::uint64_t err_n = 0;
   Eigen::Vector3d com_at_5s = Eigen::Vector3d::Zero();
@@ -244,16 +488,21 @@ ScenarioResult runScenario(const ScenarioOptions& o) {
   ControllerStatus status;
 
   for (std::uint64_t k = 0; k < cycles; ++k) {
+    if (o.stop != nullptr && *o.stop != 0) {  // at a cycle boundary: every logged row is whole
+      res.interrupted = true;
+      break;
+    }
     ctx.t = static_cast<double>(k) * dt;
     if (k > 0) readSensors();
     ctx.push_force_N = 0.0;
     script->command(ctx);  // the planner's commands and the environment
+    res.push_impulse_Ns += std::abs(ctx.push_force_N) * dt;  // held over the coming period (ZOH)
     // ---- one control step: the core, timed ----
     const auto s0 = std::chrono::steady_clock::now();
     (void)controller->step(*snapshot, cmd, status);
     const auto s1 = std::chrono::steady_clock::now();
     const double us = std::chrono::duration<double, std::micro>(s1 - s0).count();
-    step_us.push_back(us);
+    step_us.add(us);
     if (bus.write(cmd) != hal::HalStatus::kOk) throw std::runtime_error("simulated HAL write failed");
     clock.sleepUntilNs((k + 1) * period_ns);  // ZOH: the plant advances one period
 
@@ -271,6 +520,7 @@ ScenarioResult runScenario(const ScenarioOptions& o) {
       const double e = script->comError(ctx.truth.com_W, des_W);
       err_sq += e * e;
       ++err_n;
+      ++res.com_error_cycles;
       res.com_error_max_m = std::max(res.com_error_max_m, e);
       res.estimator_error_max_m = std::max(res.estimator_error_max_m, (est_W - ctx.truth.com_W).norm());
     }
@@ -291,15 +541,17 @@ ScenarioResult runScenario(const ScenarioOptions& o) {
     if (res.fell && script->stopAfterFall(ctx.t, res.evaluation_start_s)) break;
   }
   const auto wall1 = std::chrono::steady_clock::now();
-  res.cycles = step_us.size();
+  res.cycles = step_us.count();
   res.wall_time_s = std::chrono::duration<double>(wall1 - wall0).count();
   res.real_time_factor = static_cast<double>(res.cycles) * dt / res.wall_time_s;
   res.com_error_rms_m = err_n ? std::sqrt(err_sq / static_cast<double>(err_n)) : 0.0;
   res.com_drift_m = have_5s ? (ctx.truth.com_W - com_at_5s).norm() : 0.0;
+  res.com_drift_measured = have_5s;
   script->finish(ctx);
-  res.step_time_median_us = percentile(step_us, 0.5);
-  res.step_time_p999_us = percentile(step_us, 0.999);
-  res.step_time_max_us = step_us.empty() ? 0.0 : *std::max_element(step_us.begin(), step_us.end());
+  res.step_time_median_us = step_us.percentile(0.5);
+  res.step_time_p999_us = step_us.percentile(0.999);
+  res.step_time_max_us = step_us.max();
+  csv.finish();  // complete rows only, then renamed into place
   return res;
 }
 

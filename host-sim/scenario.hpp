@@ -5,10 +5,18 @@
 /// ground truth is read here for evaluation and logs only. Each scenario is a script
 /// (scenario_scripts.hpp): what the planner commands and when, and how the run is judged.
 ///
-/// Host only (allocates, throws std::invalid_argument on bad options).
+/// Before anything is built, runScenario checks the options (ranges, and that the run contains
+/// every event its script plans: checkOptions) and that the plant's URDF is the robot compiled
+/// into the controller (compareWithControllerModel), unless the options declare a deliberate
+/// difference (plant_difference).
+///
+/// Host only (allocates; throws std::invalid_argument on bad options, ModelMismatchError when
+/// the plant is not the controller's robot, OutputError when the CSV log cannot be written).
 #include <array>
+#include <csignal>
 #include <cstdint>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -33,9 +41,32 @@ bool parsePushDirection(const std::string& text, PushDirection& out);
 /// true for the scenarios with a held object.
 bool isDualArm(ScenarioKind kind);
 
+/// The longest run the runner accepts, s (one simulated day; about 6 h of wall time at the
+/// stand's real-time factor). The runner's memory does not grow with the duration (CSV rows
+/// are streamed, step times go into a fixed-size histogram); the CSV file does (about 120 kB
+/// per simulated second at log_every 5).
+inline constexpr double kMaxDurationS = 86400.0;
+
+/// One thing a scenario's script plans to do (a command of the planner, a push, a
+/// trajectory), in scenario time. A run must contain all of them (checkOptions): an instant
+/// command needs the cycle at at_s; a window needs every cycle up to until_s.
+struct PlannedEvent {
+  std::string what;      ///< e.g. "push at the pelvis, 75 N for 0.2 s"
+  double at_s = 0.0;     ///< the command's time, or the window's start
+  double until_s = 0.0;  ///< the window's end; == at_s for an instant command
+  std::string option;    ///< the ScenarioOptions field that moves it ("" if none)
+};
+
+/// A plant that deliberately differs from the controller's compiled-in model (a model-error
+/// study). Default off: then a plant URDF that is not the controller's robot is refused.
+struct PlantModelDifference {
+  bool deliberate = false;
+  std::string description;  ///< how it differs (printed with the results)
+};
+
 struct ScenarioOptions {
   ScenarioKind kind = ScenarioKind::kStand;
-  double duration_s = 0.0;       ///< 0: the scenario's default
+  double duration_s = 0.0;       ///< 0: the scenario's default; else in [control period, kMaxDurationS]
   bool feedforward = true;       ///< eqs. (12)-(13) feedforward on/off (same gains either way)
   // sway: desired CoM y = y0 + e(t) A sin(2 pi f t), e a 2 s minimum-jerk fade-in
   double sway_amplitude_m = 0.05;
@@ -48,9 +79,18 @@ struct ScenarioOptions {
   // sensors
   bool sensor_noise = false;     ///< realistic noise on every sensor (see docs/simulator.md)
   int sensor_latency_cycles = 0;
-  std::string urdf_path;         ///< empty: the built-in models/toro_like.urdf
-  std::string csv_path;          ///< empty: no log
-  int log_every = 5;             ///< log one row every N control cycles
+  std::string urdf_path;         ///< the plant's URDF; empty: the built-in models/toro_like.urdf
+  /// Off (default): the plant's URDF must be the robot compiled into the controller.
+  PlantModelDifference plant_difference;
+  /// A deliberately short run (smoke tests): planned events after duration_s are not an error.
+  bool partial_run = false;
+  /// Empty: no log. Written as csv_path + ".part", renamed to csv_path when complete (also
+  /// after a stop or a fall); every write, the close and the rename are checked (OutputError).
+  std::string csv_path;
+  int log_every = 5;             ///< log one row every N control cycles, in [1, 1000000]
+  /// Non-null: the run ends at the next cycle boundary once *stop != 0 (e.g. set by a SIGINT
+  /// handler); the result says interrupted, the log keeps every complete row.
+  const volatile std::sig_atomic_t* stop = nullptr;
   /// Adjusts the controller's configuration (default: toro_like::defaultBalanceConfig()).
   std::function<void(wbc::toro_like::BalanceConfig&)> tune_controller;
   /// Called about every simulated second with (t, duration), e.g. for a progress bar.
@@ -87,12 +127,15 @@ struct ScenarioResult {
   ScenarioKind kind = ScenarioKind::kStand;
   bool fell = false;             ///< base below 0.55 m, tilt > 0.5 rad, or safe mode
   bool safe_mode = false;
-  double duration_s = 0.0;
+  bool interrupted = false;      ///< ended early by options.stop (at a cycle boundary)
+  double duration_s = 0.0;       ///< planned; cycles x control period is what ran
   double wall_time_s = 0.0;
   double real_time_factor = 0.0;  ///< simulated / wall time (whole loop: plant + controller)
   // CoM tracking: ground-truth CoM against the controller's desired CoM (mapped into W)
   double com_error_rms_m = 0.0, com_error_max_m = 0.0;  ///< over the evaluation window
+  std::uint64_t com_error_cycles = 0;  ///< cycles in the evaluation window (0: not evaluated)
   double com_drift_m = 0.0;        ///< stand: |CoM(end) - CoM(5 s)|, truth
+  bool com_drift_measured = false; ///< the run reached 5 s
   double estimator_error_max_m = 0.0;  ///< |CoM estimate - truth| (mapped), evaluation window
   double evaluation_start_s = 0.0;
   // single support
@@ -104,13 +147,52 @@ struct ScenarioResult {
   std::uint64_t qp_not_optimal_cycles = 0;
   std::uint64_t wrench_residual_cycles = 0;
   std::uint64_t torque_limited_cycles = 0;
+  /// Step-time percentiles from a fixed-size log histogram (bins 0.5 % wide: the median and
+  /// p99.9 are within 0.25 % of the exact order statistic); the maximum is exact.
   double step_time_median_us = 0.0, step_time_p999_us = 0.0, step_time_max_us = 0.0;
   std::uint64_t cycles = 0;
+  double push_impulse_Ns = 0.0;    ///< |push force| integrated over the cycles it was applied
 };
 
+/// Thrown by runScenario when the plant's URDF is rejected (invalid masses, inertias, ...) or
+/// is not the robot compiled into the controller and no deliberate difference is declared.
+class ModelMismatchError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Thrown by runScenario when the CSV log cannot be written, closed or renamed; what() names
+/// the file and the reason (e.g. "No space left on device"). The partial file is removed.
+class OutputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Runs one scenario. Throws std::invalid_argument for bad options (before building anything),
+/// ModelMismatchError, OutputError, std::runtime_error for a failed plant or controller.
 ScenarioResult runScenario(const ScenarioOptions& options);
+
+/// The scenario's duration: options.duration_s, or the script's default when it is 0.
+double scenarioDuration(const ScenarioOptions& options);
+/// What the scenario's script plans to do (cheap: builds no plant).
+std::vector<PlannedEvent> plannedEvents(const ScenarioOptions& options);
+/// The shortest duration that contains every planned event (0 if none); `latest`, if given,
+/// receives the event that needs it.
+double minimumDuration(const ScenarioOptions& options, PlannedEvent* latest = nullptr);
+/// Checks the options as runScenario does before it builds anything: ranges, and that the run
+/// contains its planned events (unless partial_run). Throws std::invalid_argument naming the
+/// field, e.g. "scenario option duration_s 1 s is too short for push: ...".
+void checkOptions(const ScenarioOptions& options);
 
 /// Default path of the robot model (the same URDF the core's generated header comes from).
 std::string defaultUrdfPath();
+/// The URDF the controller's compiled-in model was generated from at build time.
+std::string controllerModelSource();
+/// The plant's URDF against the controller's compiled-in model: every body's mass, CoM and
+/// inertia, every joint's placement, axis and limits, every frame's placement and sole
+/// rectangle, the names and the tree (relative tolerance 1e-9). Returns the differences as
+/// text, empty if they are the same robot. Throws ModelMismatchError if the URDF is rejected
+/// (the loader's strict checks: unreadable numbers, invalid masses or inertias, ...).
+std::vector<std::string> compareWithControllerModel(const std::string& urdf_path);
 
 }  // namespace wbc::sim

@@ -1,6 +1,8 @@
 // The balancing scenarios (paper Sec. III, the controller of [6]): stand, a CoM sway with the
 // feedforward on or off, pushes at the pelvis, single support.
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "scenario_script.hpp"
 
@@ -18,10 +20,12 @@ Eigen::Vector3d pushVector(PushDirection d) {
   return Eigen::Vector3d::Zero();
 }
 
+constexpr double kSwayFadeInS = 2.0;  ///< T_e of the sway's minimum-jerk fade-in
+
 /// Sway reference y(t) = e(t) A sin(w t) with e a minimum-jerk fade-in over T_e: position,
 /// velocity, acceleration (all zero at t = 0).
 void swaySample(double t, double A, double f, double& y, double& v, double& a) {
-  const double Te = 2.0, w = 2.0 * M_PI * f;
+  const double Te = kSwayFadeInS, w = 2.0 * M_PI * f;
   double e = 1.0, de = 0.0, dde = 0.0;
   if (t < Te) {
     const double r = t / Te;
@@ -47,6 +51,9 @@ class SwayScript final : public ScenarioScript {
  public:
   double defaultDuration() const override { return 12.0; }
   double evaluationStart(double) const override { return 4.0; }
+  std::vector<PlannedEvent> plannedEvents(const ScenarioOptions&) const override {
+    return {{"the CoM sway at full amplitude (after its fade-in)", 0.0, kSwayFadeInS, ""}};
+  }
   void command(ScenarioContext& ctx) override {
     double y, v, a;
     swaySample(ctx.t, ctx.options.sway_amplitude_m, ctx.options.sway_frequency_Hz, y, v, a);
@@ -61,6 +68,11 @@ class PushScript final : public ScenarioScript {
  public:
   double defaultDuration() const override { return 6.0; }
   double evaluationStart(double duration_s) const override { return duration_s; }
+  std::vector<PlannedEvent> plannedEvents(const ScenarioOptions& o) const override {
+    char what[96];
+    std::snprintf(what, sizeof what, "push at the pelvis, %g N for %g s", o.push_force_N, o.push_duration_s);
+    return {{what, o.push_start_s, o.push_start_s + o.push_duration_s, "push_duration_s"}};
+  }
   void command(ScenarioContext& ctx) override {
     const ScenarioOptions& o = ctx.options;
     const bool on = ctx.t >= o.push_start_s && ctx.t < o.push_start_s + o.push_duration_s;
@@ -72,8 +84,17 @@ class PushScript final : public ScenarioScript {
 
 class SingleSupportScript final : public ScenarioScript {
  public:
+  // Shift the CoM over the left sole, unload the right foot, lift it 5 cm: start and ramp, s.
+  static constexpr double kShiftAt = 1.0, kShiftS = 2.0;
+  static constexpr double kLiftOffAt = 3.5, kLiftOffS = 0.5;
+  static constexpr double kLiftAt = 4.2, kLiftS = 1.0;
   double defaultDuration() const override { return 9.0; }
   double evaluationStart(double duration_s) const override { return duration_s; }
+  std::vector<PlannedEvent> plannedEvents(const ScenarioOptions&) const override {
+    return {{"the CoM shift over the left sole", kShiftAt, kShiftAt + kShiftS, ""},
+            {"the right foot's lift-off (unloading)", kLiftOffAt, kLiftOffAt + kLiftOffS, ""},
+            {"the right foot lifted 5 cm", kLiftAt, kLiftAt + kLiftS, ""}};
+  }
   void start(ScenarioContext& ctx) override {
     left_sole_ = ctx.controller.data().X_world_frame[tl::kLeftSole].translation;
     right_sole0_ = ctx.truth.sole_position_W[1];
@@ -82,9 +103,10 @@ class SingleSupportScript final : public ScenarioScript {
     // Shift the CoM over the left sole (2 s), unload the right foot (0.5 s), lift it 5 cm (1 s).
     const auto k = std::lround(ctx.t * 1000.0);
     const Eigen::Vector3d& c0 = ctx.com0_desired;
-    if (k == 1000) ctx.controller.setComSetpoint(Eigen::Vector3d(left_sole_.x() + 0.01, left_sole_.y() - 0.01, c0.z()), 2.0);
-    if (k == 3500) ctx.controller.requestLiftOff(tl::kEeRightFoot, 0.5);
-    if (k == 4200) ctx.controller.moveEndEffector(tl::kEeRightFoot, Eigen::Vector3d(0, 0, 0.05), 1.0);
+    if (k == std::lround(kShiftAt * 1000.0))
+      ctx.controller.setComSetpoint(Eigen::Vector3d(left_sole_.x() + 0.01, left_sole_.y() - 0.01, c0.z()), kShiftS);
+    if (k == std::lround(kLiftOffAt * 1000.0)) ctx.controller.requestLiftOff(tl::kEeRightFoot, kLiftOffS);
+    if (k == std::lround(kLiftAt * 1000.0)) ctx.controller.moveEndEffector(tl::kEeRightFoot, Eigen::Vector3d(0, 0, 0.05), kLiftS);
   }
   void finish(ScenarioContext& ctx) override {
     const GroundTruth& t = ctx.truth;

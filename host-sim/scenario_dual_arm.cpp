@@ -7,6 +7,7 @@
 // holds (H_O when the grasp closed) carried by the TRUE object, against H_D.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "scenario_script.hpp"
@@ -221,8 +222,14 @@ class DualArmScript : public ScenarioScript {
 class BarScript : public DualArmScript {
  public:
   static constexpr double kStart = 3.0;
+  static constexpr double kTakeAt = 0.6, kLiftAt = 1.2;  ///< close the grasp; lift 8 cm
   explicit BarScript(double payload_kg = 0.0, double length_m = 0.6) : payload_kg_(payload_kg), length_m_(length_m) {}
   SimbodyPlant::JointVector initialPosture() const override { return barHoldPosture(); }
+  std::vector<PlannedEvent> plannedEvents(const ScenarioOptions&) const override {
+    return {{"take the bar (begin the approach)", 0.0, 0.0, ""},
+            {"close the grasp on the bar", kTakeAt, kTakeAt, ""},
+            {"lift the bar 8 cm", kLiftAt, kLiftAt, ""}};
+  }
   void configurePlant(PlantConfig& pc) const override {
     const BarPlacement& b = barPlacement(pc.urdf_path, length_m_);
     pc.bar.enabled = true;
@@ -241,13 +248,13 @@ class BarScript : public DualArmScript {
   }
   void command(ScenarioContext& ctx) override {
     if (at(ctx, 0.0)) require(ctx.controller.beginApproach(control::GraspSpec{}), "beginApproach");
-    if (at(ctx, 0.6)) {
+    if (at(ctx, kTakeAt)) {
       const ObjectTruth o = ctx.plant.objectTruth(PlantObject::kBar);
       require(ctx.controller.closeGrasp(barModel(ctx.plant.config().bar, o.orientation_W.toRotationMatrix(), Matrix3::Identity()), 0.5),
               "closeGrasp");
       track(ctx);
     }
-    if (at(ctx, 1.2)) {
+    if (at(ctx, kLiftAt)) {
       Pose up = desiredNow(ctx);
       up.translation.z() += 0.08;
       require(ctx.controller.setObjectSetpoint(up, 1.2), "lift");
@@ -266,6 +273,11 @@ class ExpAScript final : public BarScript {
   static constexpr double kMove = kStart + 1.0;
   ExpAScript() { window(kMove, kMove + 2.0); }
   double defaultDuration() const override { return kMove + 2.5; }
+  std::vector<PlannedEvent> plannedEvents(const ScenarioOptions& o) const override {
+    std::vector<PlannedEvent> e = BarScript::plannedEvents(o);
+    e.push_back({"the object 25 cm up", kMove, kMove, ""});
+    return e;
+  }
   void experiment(ScenarioContext& ctx) override {
     if (!at(ctx, kMove)) return;
     Pose up = desiredNow(ctx);
@@ -282,6 +294,15 @@ class ExpBScript final : public BarScript {
   static constexpr double kSettle = 2.0;
   ExpBScript() : BarScript(4.0) { window(kStart, kStart + 20.0); }
   double defaultDuration() const override { return kStart + 20.0; }
+  std::vector<PlannedEvent> plannedEvents(const ScenarioOptions& o) const override {
+    std::vector<PlannedEvent> e = BarScript::plannedEvents(o);
+    for (int i = 1; i < 4; ++i) {
+      char what[48];
+      std::snprintf(what, sizeof what, "gamma step to %g", kGammas[i]);
+      e.push_back({what, kStart + kSteps[i], kStart + kSteps[i], ""});
+    }
+    return e;
+  }
   void experiment(ScenarioContext& ctx) override {
     for (int i = 1; i < 4; ++i)
       if (at(ctx, kStart + kSteps[i])) require(ctx.controller.setLoadShare(kGammas[i], 0.0), "setLoadShare (a step)");
@@ -330,8 +351,16 @@ class ExpCScript final : public BarScript {
   /// then sits 2.3 + 45 x 0.92 / 790 = 7.5 cm behind the CoM's start, inside the 9 cm the soles
   /// allow (60 N would need 10 cm: the robot steps or falls).
   static constexpr double kPushForceN = 45.0, kPushS = 3.0;
+  static constexpr double kFrontPushes[2] = {2.0, 14.5}, kLeftPushes[2] = {7.0, 19.5};  ///< after kStart
   ExpCScript() { window(kStart, kEnd); }
   double defaultDuration() const override { return kEnd; }
+  std::vector<PlannedEvent> plannedEvents(const ScenarioOptions& o) const override {
+    std::vector<PlannedEvent> e = BarScript::plannedEvents(o);
+    for (double t0 : kFrontPushes) e.push_back({"push from the front, 45 N", kStart + t0, kStart + t0 + kPushS, ""});
+    for (double t0 : kLeftPushes) e.push_back({"push from the left, 45 N", kStart + t0, kStart + t0 + kPushS, ""});
+    e.push_back({"H_D onto the world (anchor switch)", kSwitch, kSwitch, ""});
+    return e;
+  }
   void start(ScenarioContext& ctx) override { com_set_W_ = ctx.toWorld(ctx.com0_desired); }
   void experiment(ScenarioContext& ctx) override {
     // Sustained pushes at the pelvis, as a hand pushes: the force rises and falls over 0.3 s
@@ -345,8 +374,8 @@ class ExpCScript final : public BarScript {
       return 1.0;
     };
     Eigen::Vector3d f = Eigen::Vector3d::Zero();
-    for (double t0 : {2.0, 14.5}) f += profile(rel - t0) * Eigen::Vector3d(-kPushForceN, 0.0, 0.0);
-    for (double t0 : {7.0, 19.5}) f += profile(rel - t0) * Eigen::Vector3d(0.0, -kPushForceN, 0.0);
+    for (double t0 : kFrontPushes) f += profile(rel - t0) * Eigen::Vector3d(-kPushForceN, 0.0, 0.0);
+    for (double t0 : kLeftPushes) f += profile(rel - t0) * Eigen::Vector3d(0.0, -kPushForceN, 0.0);
     ctx.push_force_N = f.norm();
     ctx.plant.setExternalForce(f);
     if (at(ctx, kSwitch)) require(ctx.controller.setObjectAnchor(ObjectAnchor::kWorld), "setObjectAnchor(world)");
@@ -366,6 +395,7 @@ class ExpCScript final : public BarScript {
 class SweepScript final : public BarScript {
  public:
   static constexpr double kShift = kStart;         // readjust H_O to the tip (0.5 s)
+  static constexpr double kAnchor = kShift + 0.6;  // H_D onto the world
   static constexpr double kArc = kStart + 1.0;     // the arc starts (fade-in 2 s)
   static constexpr double kArcS = 10.0;
   /// +-0.15 rad: the hands move +-3.7 cm fore and aft; at 0.25 rad the right shoulder roll
@@ -375,6 +405,13 @@ class SweepScript final : public BarScript {
   static constexpr double kSweepStiffness = 800.0;  ///< K_o,t for H_O at the tip, N/m
   SweepScript() : BarScript(0.0, 1.0) { window(kArc, kArc + kArcS); }
   double defaultDuration() const override { return kArc + kArcS + 0.5; }
+  std::vector<PlannedEvent> plannedEvents(const ScenarioOptions& o) const override {
+    std::vector<PlannedEvent> e = BarScript::plannedEvents(o);
+    e.push_back({"H_O readjusted to the bar's tip", kShift, kShift, ""});
+    e.push_back({"H_D onto the world (anchor switch)", kAnchor, kAnchor, ""});
+    e.push_back({"the tip on its arc", kArc, kArc + kArcS, ""});
+    return e;
+  }
   void experiment(ScenarioContext& ctx) override {
     if (at(ctx, kShift)) {
       tip_ = Pose{};
@@ -388,7 +425,7 @@ class SweepScript final : public BarScript {
       g.object.stiffness_translational_N_m.setConstant(kSweepStiffness);
       require(ctx.controller.setGains(g), "setGains (sweeping)");
     }
-    if (at(ctx, kShift + 0.6)) require(ctx.controller.setObjectAnchor(ObjectAnchor::kWorld), "setObjectAnchor(world)");
+    if (at(ctx, kAnchor)) require(ctx.controller.setObjectAnchor(ObjectAnchor::kWorld), "setObjectAnchor(world)");
     if (at(ctx, kArc)) {
       const Pose X = desiredNow(ctx);
       centre_ = X.translation - X.rotation * tip_.translation;
@@ -424,6 +461,12 @@ class CombinedScript final : public BarScript {
   static constexpr double kComAmplitude = 0.03, kObjectAmplitude = 0.06, kFrequencyHz = 0.4;
   CombinedScript() { window(kMotion + 2.0, kMotion + kMotionS); }
   double defaultDuration() const override { return kMotion + kMotionS + 0.5; }
+  std::vector<PlannedEvent> plannedEvents(const ScenarioOptions& o) const override {
+    std::vector<PlannedEvent> e = BarScript::plannedEvents(o);
+    e.push_back({"H_D onto the world (anchor switch)", kStart, kStart, ""});
+    e.push_back({"the CoM sway and the object's vertical sine", kMotion, kMotion + kMotionS, ""});
+    return e;
+  }
   double evaluationStart(double) const override { return kMotion + 2.0; }
   double comError(const Eigen::Vector3d& com, const Eigen::Vector3d& des) const override { return std::abs(com.y() - des.y()); }
   void experiment(ScenarioContext& ctx) override {
@@ -462,6 +505,12 @@ class GraspScript final : public DualArmScript {
     window(kGrasp + 0.5, kRelease);
   }
   double defaultDuration() const override { return kRelease + 2.0; }
+  std::vector<PlannedEvent> plannedEvents(const ScenarioOptions&) const override {
+    return {{"approach the box", kApproach, kApproach, ""}, {"close the hands on the box", kClose, kClose, ""},
+            {"squeeze", kSqueeze, kSqueeze, ""},           {"close the grasp", kGrasp, kGrasp, ""},
+            {"lift the box 10 cm", kLift, kLift, ""},      {"put the box down", kDown, kDown, ""},
+            {"release the grasp", kRelease, kRelease, ""}};
+  }
   void configurePlant(PlantConfig& pc) const override {
     pc.box.enabled = true;
     pc.table.enabled = true;

@@ -4,6 +4,7 @@
 /// truth). scenario_balance.cpp holds the balancing scenarios of Sec. III, scenario_dual_arm.cpp
 /// the dual-arm experiments of Sec. IV-V. Host only.
 #include <memory>
+#include <vector>
 
 #include <Eigen/Geometry>
 
@@ -51,6 +52,9 @@ class ScenarioScript {
  public:
   virtual ~ScenarioScript() = default;
   virtual double defaultDuration() const = 0;
+  /// What the script will command and when (PlannedEvent); the runner refuses a run too
+  /// short to contain them. Built from the same constants command() uses.
+  virtual std::vector<PlannedEvent> plannedEvents(const ScenarioOptions&) const { return {}; }
   /// When the CoM error starts to count (<= duration; duration: not at all).
   virtual double evaluationStart(double duration_s) const = 0;
   virtual void configurePlant(PlantConfig&) const {}

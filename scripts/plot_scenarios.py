@@ -5,42 +5,75 @@ dual-arm experiments the paper's figures: Fig. 5 (exp_a, tracking with the feedf
 on), Fig. 6 (exp_b, the hands' vertical forces under gamma steps), Fig. 7 (exp_c, desired and
 measured object and the CoM on three axes), and the grasp, sweep and combined runs.
 
-    python3 scripts/plot_scenarios.py OUT_DIR      (wbc_sim calls it after a run)
+    python3 scripts/plot_scenarios.py OUT_DIR [LOG.csv ...]
 
-A file that cannot be read (cut short, a non-numeric value) is reported and skipped; the
-rest are plotted.
+wbc_sim calls it after a run with the logs that run wrote (names relative to OUT_DIR), so
+that older files in the folder are not plotted; with no LOG it plots every *.csv in OUT_DIR.
+
+A row that is cut short (a missing field, no line end at the end of the file) or not numeric
+is dropped and counted; a file that cannot be read (missing, unreadable, not text, not CSV, no
+complete row, columns missing) is reported and skipped, and so is a plot that cannot be
+saved; the rest are plotted. Problems go to stderr.
+
+Exit status: 0 every log plotted, 1 some log or plot skipped (reported), 2 usage,
+3 matplotlib missing.
 """
 import csv
 import pathlib
 import sys
 
-import matplotlib
+try:
+    import matplotlib
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+except ImportError as e:
+    print(f"plot_scenarios: needs matplotlib (Debian: python3-matplotlib): {e}", file=sys.stderr)
+    sys.exit(3)
+
+
+def warn(text):
+    print(f"plot_scenarios: {text}", file=sys.stderr)
 
 
 def load(path):
     """The columns of a log as float lists; rows that are cut short or not numeric are
-    dropped (and counted); None if nothing usable is left."""
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    if not rows:
+    dropped (and counted, reported); None (reported) if the file cannot be read or nothing
+    usable is left."""
+    try:
+        with open(path, newline="", encoding="utf-8") as f:
+            text = f.read()
+        lines = text.splitlines(keepends=True)
+        cut_last = bool(lines) and not lines[-1].endswith("\n")
+        if cut_last:  # written without its line end: the row may stop inside a number
+            lines = lines[:-1]
+        rows = list(csv.reader(lines))
+    except (OSError, UnicodeDecodeError, csv.Error) as e:
+        warn(f"{path}: cannot read it ({e}), skipped")
         return None
-    keys = list(rows[0].keys())
+    if not rows:
+        warn(f"{path}: no header{' (cut short)' if cut_last else ''}, skipped")
+        return None
+    keys = rows[0]
     cols = {k: [] for k in keys}
-    bad = 0
-    for r in rows:
+    bad = 1 if cut_last else 0
+    for r in rows[1:]:
+        if len(r) != len(keys):
+            bad += 1
+            continue
         try:
-            values = [float(r[k]) for k in keys]
-        except (TypeError, ValueError):
+            values = [float(v) for v in r]
+        except ValueError:
             bad += 1
             continue
         for k, v in zip(keys, values):
             cols[k].append(v)
     if bad:
-        print(f"plot_scenarios: {path}: {bad} incomplete or non-numeric row(s) skipped")
-    return cols if cols[keys[0]] else None
+        warn(f"{path}: {bad} incomplete or non-numeric row(s) skipped")
+    if not keys or not cols[keys[0]]:
+        warn(f"{path}: no complete row, skipped")
+        return None
+    return cols
 
 
 def scenario_plot(name, d, out):
@@ -102,7 +135,7 @@ def sway_comparison(on, off, out):
 
 
 def has_object(d):
-    return "obj_z" in d and any(v != 0.0 for v in d["obj_des_z"])
+    return "obj_z" in d and any(v != 0.0 for v in d.get("obj_des_z", []))
 
 
 def exp_a_plot(on, off, out):
@@ -216,34 +249,52 @@ def object_plot(name, d, out):
 
 
 def main():
-    if len(sys.argv) != 2:
-        sys.exit("usage: plot_scenarios.py OUT_DIR")
+    if len(sys.argv) < 2 or sys.argv[1] in ("-h", "--help"):
+        print("usage: plot_scenarios.py OUT_DIR [LOG.csv ...]", file=sys.stderr)
+        sys.exit(2)
     out = pathlib.Path(sys.argv[1])
+    if not out.is_dir():
+        warn(f"{out}: not a folder")
+        sys.exit(2)
+    paths = [out / n for n in sys.argv[2:]] if len(sys.argv) > 2 else sorted(out.glob("*.csv"))
     logs = {}
-    for p in sorted(out.glob("*.csv")):
+    failed = 0
+
+    def attempt(what, plot, *a):
+        nonlocal failed
+        try:
+            plot(*a)
+            return True
+        except (KeyError, ValueError, IndexError, ZeroDivisionError) as e:
+            warn(f"{what}: cannot plot (column or value {e!r}), skipped")
+        except OSError as e:
+            warn(f"{what}: cannot save the plot ({e}), skipped")
+        plt.close("all")
+        failed += 1
+        return False
+
+    for p in paths:
         if p.stem.endswith("_search"):
             continue
         d = load(p)
         if d is None:
-            print(f"plot_scenarios: {p} is empty, skipped")
+            failed += 1
             continue
-        try:
-            scenario_plot(p.stem, d, out)
-            if has_object(d):
-                object_plot(p.stem, d, out)
-        except (KeyError, ValueError) as e:
-            print(f"plot_scenarios: {p}: cannot plot ({e!r}), skipped")
+        if not attempt(p, scenario_plot, p.stem, d, out):
+            continue
+        if has_object(d) and not attempt(p, object_plot, p.stem, d, out):
             continue
         logs[p.stem] = d
     if "sway_ff_on" in logs and "sway_ff_off" in logs:
-        sway_comparison(logs["sway_ff_on"], logs["sway_ff_off"], out)
+        attempt("sway_feedforward.png", sway_comparison, logs["sway_ff_on"], logs["sway_ff_off"], out)
     if "exp_a_ff_on" in logs and "exp_a_ff_off" in logs:
-        exp_a_plot(logs["exp_a_ff_on"], logs["exp_a_ff_off"], out)
+        attempt("exp_a.png", exp_a_plot, logs["exp_a_ff_on"], logs["exp_a_ff_off"], out)
     if "exp_b" in logs:
-        exp_b_plot(logs["exp_b"], out)
+        attempt("exp_b.png", exp_b_plot, logs["exp_b"], out)
     if "exp_c" in logs:
-        exp_c_plot(logs["exp_c"], out)
-    print(f"plot_scenarios: {len(logs)} plots in {out}")
+        attempt("exp_c.png", exp_c_plot, logs["exp_c"], out)
+    print(f"plot_scenarios: {len(logs)} logs plotted in {out}" + (f"; {failed} skipped (see above)" if failed else ""))
+    sys.exit(1 if failed else 0)
 
 
 if __name__ == "__main__":

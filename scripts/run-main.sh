@@ -3,7 +3,8 @@
 # simulated experiments: wbc_sim runs the core balancing controller closed-loop on the Simbody
 # TORO-like robot (1 kHz, ZOH, through the HAL) in every scenario -- stand 30 s, CoM sway with
 # the feedforward on and off, pushes from four sides with the largest survived impulse, single
-# support -- prints a summary table and writes CSV logs and PNG plots to wbc_sim_out/.
+# support; the dual-arm experiments -- prints a summary table and writes CSV logs, PNG plots and
+# summary.txt into a fresh folder wbc_sim_out/run-DATE-TIME (wbc_sim_out/latest points to it).
 #
 #   bash scripts/run-main.sh [WBC_SIM OPTIONS...]     e.g. --quick, --scenario push, --noise
 set -euo pipefail

@@ -23,6 +23,23 @@ set_tests_properties(test_dynamics_demo_errors PROPERTIES LABELS host)
 if(TARGET wbc_sim)
   add_test(NAME test_wbc_sim_no_shell COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_wbc_sim_no_shell.sh $<TARGET_FILE:wbc_sim>)
   set_tests_properties(test_wbc_sim_no_shell PROPERTIES LABELS host TIMEOUT 600)
+  # wbc_sim's error behaviour (issue 10 items 2, 3, 5, 6; docs/errors.md): options, planned
+  # events, the plant's URDF, stdout, output folders; in release also a full disk, SIGINT and
+  # SIGTERM, the longest run's memory (under the sanitizers only the cases that simulate <= 50 ms).
+  if(WBC_SANITIZE)
+    set(wbc_sim_errors_mode smoke)
+  else()
+    set(wbc_sim_errors_mode full)
+  endif()
+  add_test(NAME test_wbc_sim_errors
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_wbc_sim_errors.sh $<TARGET_FILE:wbc_sim>
+            ${PROJECT_SOURCE_DIR}/models/toro_like.urdf ${wbc_sim_errors_mode})
+  set_tests_properties(test_wbc_sim_errors PROPERTIES LABELS host TIMEOUT 900)
+  # The plot script names and skips bad logs and plots the rest (issue 10 item 5).
+  add_test(NAME test_plot_scenarios
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_plot_scenarios.sh $<TARGET_FILE:wbc_sim>
+            ${PROJECT_SOURCE_DIR}/scripts/plot_scenarios.py)
+  set_tests_properties(test_plot_scenarios PROPERTIES LABELS host TIMEOUT 600)
 endif()
 # ---- END tool error tests ---------------------------------------------------------------------
 

@@ -3,9 +3,16 @@
 // thresholds are on the plant's ground truth.
 #include <doctest/doctest.h>
 
+#include <sys/resource.h>
+
+#include <csignal>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
 
 #include "scenario.hpp"
+#include "simbody_plant.hpp"
 
 using namespace wbc::sim;
 
@@ -189,6 +196,7 @@ TEST_CASE("smoke: GIVEN the bar in the hands WHEN the dual-arm task takes it and
   ScenarioOptions o;
   o.kind = ScenarioKind::kExpB;
   o.duration_s = 2.0;
+  o.partial_run = true;  // deliberately stops before exp_b's gamma steps
   const ScenarioResult r = runScenario(o);
   CHECK_FALSE(r.fell);
   CHECK_FALSE(r.object.grasp_lost);
@@ -228,4 +236,179 @@ TEST_CASE("smoke: GIVEN a short stand WHEN run THEN it balances and writes its l
   for (int c = std::fgetc(f); c != EOF; c = std::fgetc(f)) lines += (c == '\n');
   std::fclose(f);
   CHECK(lines == 1 + 1500 / o.log_every);
+}
+
+// ---- issue 10 items 2, 3, 5, 6: the runner refuses what would give a silent wrong result ----
+namespace {
+/// A copy of the robot's URDF with the first <mass value="3.5"/> (l_shank's) replaced.
+std::string urdfWithShankMass(const std::string& mass, const std::string& name) {
+  std::ifstream in(defaultUrdfPath());
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string s = text.str();
+  const std::string from = "<mass value=\"3.5\"/>";
+  const std::size_t at = s.find(from);
+  REQUIRE(at != std::string::npos);
+  s.replace(at, from.size(), "<mass value=\"" + mass + "\"/>");
+  const std::string path = "test_scenarios_" + name + ".urdf";
+  std::ofstream(path) << s;
+  return path;
+}
+bool exists(const std::string& path) { return std::ifstream(path).good(); }
+int countLines(const std::string& path) {
+  std::ifstream in(path);
+  int n = 0;
+  for (std::string line; std::getline(in, line);) ++n;
+  return n;
+}
+}  // namespace
+
+TEST_CASE("GIVEN bad scenario options: a run too short for its planned events, or shorter than a control period WHEN checked THEN refused before simulating, naming the field and the minimum") {
+  ScenarioOptions o;
+  o.kind = ScenarioKind::kPush;
+  o.duration_s = 1.0;  // the push starts at 2 s: it would never happen
+  CHECK_THROWS_WITH_AS(checkOptions(o), doctest::Contains("duration_s >= 2.2 s"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(runScenario(o), doctest::Contains("push at the pelvis"), std::invalid_argument);
+  PlannedEvent latest;
+  CHECK(minimumDuration(o, &latest) == doctest::Approx(2.2));
+  CHECK(latest.option == "push_duration_s");
+  o.duration_s = 2.2;  // the whole window fits
+  CHECK_NOTHROW(checkOptions(o));
+  o.duration_s = 1e-9;  // 0 cycles
+  CHECK_THROWS_WITH_AS(checkOptions(o), doctest::Contains("shorter than one control period"), std::invalid_argument);
+  o.duration_s = 1e7;
+  CHECK_THROWS_WITH_AS(checkOptions(o), doctest::Contains("longer than the maximum"), std::invalid_argument);
+  o = ScenarioOptions{};
+  o.kind = ScenarioKind::kPush;
+  o.push_duration_s = 1e-300;
+  CHECK_THROWS_WITH_AS(checkOptions(o), doctest::Contains("push_duration_s 1e-300 s is shorter than one control period"), std::invalid_argument);
+  o = ScenarioOptions{};
+  o.kind = ScenarioKind::kSingleSupport;
+  o.duration_s = 5.0;  // the foot lift ends at 5.2 s
+  CHECK_THROWS_WITH_AS(checkOptions(o), doctest::Contains("the right foot lifted 5 cm"), std::invalid_argument);
+  o.kind = ScenarioKind::kExpB;
+  o.duration_s = 2.0;
+  CHECK_THROWS_WITH_AS(checkOptions(o), doctest::Contains("gamma step"), std::invalid_argument);
+  o.partial_run = true;  // a deliberate smoke run
+  CHECK_NOTHROW(checkOptions(o));
+  // Every scenario's default duration contains its planned events; each script declares some
+  // (stand: none, it only stands).
+  for (ScenarioKind k : {ScenarioKind::kStand, ScenarioKind::kSway, ScenarioKind::kPush, ScenarioKind::kSingleSupport, ScenarioKind::kGrasp,
+                         ScenarioKind::kExpA, ScenarioKind::kExpB, ScenarioKind::kExpC, ScenarioKind::kSweep, ScenarioKind::kCombined}) {
+    ScenarioOptions d;
+    d.kind = k;
+    CAPTURE(scenarioName(k));
+    CHECK_NOTHROW(checkOptions(d));
+    CHECK(minimumDuration(d) <= scenarioDuration(d));
+    CHECK(plannedEvents(d).empty() == (k == ScenarioKind::kStand));
+  }
+}
+
+TEST_CASE("smoke: GIVEN a plant URDF that is not the controller's robot WHEN run THEN refused naming both files; a declared difference runs and says so") {
+  CHECK(compareWithControllerModel(defaultUrdfPath()).empty());
+  ScenarioOptions o;
+  o.kind = ScenarioKind::kStand;
+  o.duration_s = 0.05;
+  o.urdf_path = urdfWithShankMass("3500", "heavy");  // valid, but another robot
+  CHECK_THROWS_WITH_AS(runScenario(o), doctest::Contains("body 'l_shank' mass: 3500 kg in the plant's URDF, 3.5 kg"), ModelMismatchError);
+  CHECK_THROWS_WITH_AS(runScenario(o), doctest::Contains(controllerModelSource().c_str()), ModelMismatchError);
+  CHECK_THROWS_WITH_AS(runScenario(o), doctest::Contains(o.urdf_path.c_str()), ModelMismatchError);
+  for (const char* bad : {"nan", "0", "-3.5", "abc"}) {
+    CAPTURE(bad);
+    o.urdf_path = urdfWithShankMass(bad, "bad");
+    o.plant_difference = {};
+    CHECK_THROWS_WITH_AS(runScenario(o), doctest::Contains("link 'l_shank'"), ModelMismatchError);
+    // Even with a declared difference, the plant itself refuses invalid masses (its loader).
+    o.plant_difference = {true, "test"};
+    CHECK_THROWS_WITH_AS(runScenario(o), doctest::Contains("link 'l_shank'"), std::invalid_argument);
+    PlantConfig pc;
+    pc.urdf_path = o.urdf_path;
+    CHECK_THROWS_WITH_AS(SimbodyPlant{pc}, doctest::Contains("link 'l_shank'"), std::invalid_argument);
+  }
+  o.urdf_path = urdfWithShankMass("3.6", "slightly_heavy");
+  o.plant_difference = {};
+  CHECK_THROWS_AS(runScenario(o), ModelMismatchError);
+  o.plant_difference = {true, "shank 3.6 kg"};
+  const ScenarioResult r = runScenario(o);
+  CHECK_FALSE(r.fell);
+  CHECK(r.cycles == 50);
+}
+
+TEST_CASE("smoke: GIVEN a log file that cannot grow (a full disk) WHEN a run logs THEN an OutputError names the file and no partial file is left") {
+  ScenarioOptions o;
+  o.kind = ScenarioKind::kStand;
+  o.duration_s = 1.0;  // ~120 kB of log
+  o.csv_path = "test_scenarios_full.csv";
+  std::remove(o.csv_path.c_str());
+  rlimit old{};
+  REQUIRE(getrlimit(RLIMIT_FSIZE, &old) == 0);
+  rlimit small = old;
+  small.rlim_cur = 16 * 1024;  // writes beyond 16 kB fail with EFBIG (SIGXFSZ ignored)
+  void (*old_handler)(int) = std::signal(SIGXFSZ, SIG_IGN);
+  REQUIRE(setrlimit(RLIMIT_FSIZE, &small) == 0);
+  std::string message;
+  bool output_error = false;
+  try {
+    (void)runScenario(o);
+  } catch (const OutputError& e) {
+    output_error = true;
+    message = e.what();
+  } catch (const std::exception& e) {
+    message = e.what();
+  }
+  setrlimit(RLIMIT_FSIZE, &old);
+  std::signal(SIGXFSZ, old_handler);
+  CHECK(output_error);
+  CAPTURE(message);
+  CHECK(message.find("test_scenarios_full.csv") != std::string::npos);
+  CHECK(message.find("File too large") != std::string::npos);
+  CHECK_FALSE(exists(o.csv_path));
+  CHECK_FALSE(exists(o.csv_path + ".part"));
+}
+
+TEST_CASE("smoke: GIVEN a stop request (a signal) WHEN running THEN the run ends at a cycle boundary with complete rows, renamed into place") {
+  static volatile std::sig_atomic_t stop = 0;
+  stop = 0;
+  ScenarioOptions o;
+  o.kind = ScenarioKind::kStand;
+  o.duration_s = 30.0;
+  o.csv_path = "test_scenarios_stop.csv";
+  o.stop = &stop;
+  o.progress = [](double t, double) {
+    if (t >= 1.0) stop = SIGINT;  // called after the cycle that reached 1 s
+  };
+  const ScenarioResult r = runScenario(o);
+  CHECK(r.interrupted);
+  CHECK(r.cycles == 1000);
+  CHECK_FALSE(exists(o.csv_path + ".part"));
+  CHECK(countLines(o.csv_path) == 1 + 1000 / o.log_every);
+  CHECK(r.step_time_median_us > 0.0);
+  CHECK(r.step_time_median_us <= r.step_time_p999_us);
+  CHECK(r.step_time_p999_us <= r.step_time_max_us);
+}
+
+TEST_CASE("smoke: GIVEN the longest run allowed WHEN it starts THEN the runner's memory does not grow with the duration") {
+  static volatile std::sig_atomic_t stop = 0;
+  stop = 0;
+  const auto vmPeakKb = [] {
+    std::ifstream in("/proc/self/status");
+    for (std::string line; std::getline(in, line);)
+      if (line.rfind("VmPeak:", 0) == 0) return std::stol(line.substr(7));
+    return 0L;
+  };
+  ScenarioOptions o;
+  o.kind = ScenarioKind::kStand;
+  o.duration_s = kMaxDurationS;  // 86.4e6 cycles: one double each was 691 MB
+  o.stop = &stop;
+  o.progress = [](double, double) { stop = SIGTERM; };
+  ScenarioOptions warm_up;  // the plant's and the controller's own memory first
+  warm_up.duration_s = 0.01;
+  (void)runScenario(warm_up);
+  const long before = vmPeakKb();
+  const ScenarioResult r = runScenario(o);
+  const long grown_kb = vmPeakKb() - before;
+  CAPTURE(grown_kb);
+  CHECK(r.interrupted);
+  CHECK(r.cycles == 1000);
+  CHECK(grown_kb < 64 * 1024);
 }
