@@ -255,7 +255,9 @@ class CsvLog {
           "tau_l_hip_roll,tau_r_hip_roll,tau_torso_yaw,tilt,push_force,step_us,qd_max,qd_max_joint,"
           "obj_x,obj_y,obj_z,obj_des_x,obj_des_y,obj_des_z,obj_est_x,obj_est_y,obj_est_z,obj_err,"
           "hand_fz_right,hand_fz_left,cmd_hand_fz_right,cmd_hand_fz_left,gamma,dual_arm_phase,slip_right,slip_left,"
-          "q_r_shoulder_pitch,q_r_shoulder_roll,q_r_shoulder_yaw,q_r_elbow,q_r_wrist_roll,q_r_wrist_pitch\n";
+          "q_r_shoulder_pitch,q_r_shoulder_roll,q_r_shoulder_yaw,q_r_elbow,q_r_wrist_roll,q_r_wrist_pitch,"
+          "hand_r_fx,hand_r_fy,hand_r_fz,hand_r_mx,hand_r_my,hand_r_mz,hand_l_fx,hand_l_fy,hand_l_fz,hand_l_mx,hand_l_my,hand_l_mz,"
+          "obj_rx,obj_ry,obj_rz,obj_rot_err\n";
     check("write");
   }
   CsvLog(const CsvLog&) = delete;
@@ -301,7 +303,9 @@ class CsvLog {
        << ',' << obj.hand_fz_left_N << ',' << obj.cmd_hand_fz_right_N << ',' << obj.cmd_hand_fz_left_N << ','
        << obj.gamma << ',' << obj.phase << ',' << obj.slip_right_m << ',' << obj.slip_left_m;
     for (int j = 13; j < 19; ++j) f_ << ',' << g.joint_position_rad[j];
-    f_ << '\n';
+    for (int i = 0; i < 6; ++i) f_ << ',' << obj.hand_wrench_right_W[i];
+    for (int i = 0; i < 6; ++i) f_ << ',' << obj.hand_wrench_left_W[i];
+    f_ << ',' << obj.rotation_W.x() << ',' << obj.rotation_W.y() << ',' << obj.rotation_W.z() << ',' << obj.rotation_error_rad << '\n';
     check("write");
   }
 

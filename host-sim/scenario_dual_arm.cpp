@@ -143,6 +143,13 @@ class DualArmScript : public ScenarioScript {
     r.phase = static_cast<int>(da.phase);
     r.slip_right_m = o.hand[handIndex(Hand::kRight)].palm_slip_m;
     r.slip_left_m = o.hand[handIndex(Hand::kLeft)].palm_slip_m;
+    r.hand_wrench_right_W = o.hand[handIndex(Hand::kRight)].wrench_W;
+    r.hand_wrench_left_W = o.hand[handIndex(Hand::kLeft)].wrench_W;
+    if (tracked_) {
+      const Eigen::AngleAxisd aa(trueFrame(o).rotation);
+      r.rotation_W = aa.angle() * aa.axis();
+      r.rotation_error_rad = angleError(ctx, o);
+    }
     return r;
   }
   void finish(ScenarioContext& ctx) override {

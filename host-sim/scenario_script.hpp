@@ -46,6 +46,10 @@ struct ObjectLogRow {
   double gamma = 0.0;
   int phase = 0;
   double slip_right_m = 0.0, slip_left_m = 0.0;
+  Eigen::Matrix<double, 6, 1> hand_wrench_right_W = Eigen::Matrix<double, 6, 1>::Zero();  ///< true (force; moment at the hand)
+  Eigen::Matrix<double, 6, 1> hand_wrench_left_W = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::Vector3d rotation_W = Eigen::Vector3d::Zero();  ///< true orientation of H_O, rotation vector (angle x axis)
+  double rotation_error_rad = 0.0;                       ///< angle between the true H_O and H_D
 };
 
 class ScenarioScript {

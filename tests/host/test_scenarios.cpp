@@ -5,11 +5,14 @@
 
 #include <sys/resource.h>
 
+#include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "scenario.hpp"
 #include "simbody_plant.hpp"
@@ -192,15 +195,62 @@ TEST_CASE("GIVEN a CoM sway and an object trajectory at once WHEN both are track
   CHECK(r.com_error_max_m < kCombinedComBound_m);
 }
 
-TEST_CASE("smoke: GIVEN the bar in the hands WHEN the dual-arm task takes it and lifts it THEN it is held and the robot balances") {
+namespace {
+/// The columns of a CSV log by name (every field numeric).
+std::vector<std::vector<double>> readLog(const std::string& path, std::vector<std::string>& names) {
+  std::ifstream f(path);
+  std::string line, cell;
+  std::getline(f, line);
+  std::stringstream h(line);
+  while (std::getline(h, cell, ',')) names.push_back(cell);
+  std::vector<std::vector<double>> cols(names.size());
+  while (std::getline(f, line)) {
+    std::stringstream r(line);
+    for (std::size_t i = 0; i < names.size() && std::getline(r, cell, ','); ++i) cols[i].push_back(std::stod(cell));
+  }
+  return cols;
+}
+std::size_t column(const std::vector<std::string>& names, const std::string& n) {
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == n) return i;
+  FAIL("no column " << n);
+  return 0;
+}
+}  // namespace
+
+TEST_CASE("smoke: GIVEN the bar in the hands WHEN the dual-arm task takes it and lifts it THEN it is held, the robot balances, and the log carries the true hand wrenches") {
   ScenarioOptions o;
   o.kind = ScenarioKind::kExpB;
-  o.duration_s = 2.0;
+  o.duration_s = 3.4;  // the lift ends at 2.4 s; exp_b's gamma steps start at 5 s
   o.partial_run = true;  // deliberately stops before exp_b's gamma steps
+  o.csv_path = "test_scenarios_bar.csv";
   const ScenarioResult r = runScenario(o);
   CHECK_FALSE(r.fell);
   CHECK_FALSE(r.object.grasp_lost);
   CHECK(r.object.present);
+  // Ground truth, independent of the controller: held still, the hands carry the bar's weight
+  // (1 kg rod + 4 kg payload); the object pushes each hand down (wrench of the object on the hand).
+  std::vector<std::string> n;
+  const auto c = readLog(o.csv_path, n);
+  const auto &t = c[column(n, "t")], &fzr = c[column(n, "hand_r_fz")], &fzl = c[column(n, "hand_l_fz")];
+  const auto &fzr_old = c[column(n, "hand_fz_right")], &rot_err = c[column(n, "obj_rot_err")];
+  const auto& rx = c[column(n, "obj_rx")];
+  double sum = 0.0, rot_max = 0.0, rx_abs = 0.0;
+  int k = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    CHECK(fzr[i] == fzr_old[i]);
+    if (t[i] < 3.0) continue;
+    sum += fzr[i] + fzl[i];
+    rot_max = std::max(rot_max, rot_err[i]);
+    rx_abs += std::abs(rx[i]);
+    ++k;
+  }
+  REQUIRE(k > 50);
+  sum /= k;
+  std::printf("bar held still: the hands carry %.2f N (weight 5 kg x g = %.2f N), orientation error max %.4f rad\n", -sum, 5.0 * 9.81, rot_max);
+  CHECK(std::abs(-sum - 5.0 * 9.81) < 0.02 * 5.0 * 9.81);
+  CHECK(rot_max < 0.05);
+  CHECK(rx_abs > 0.0);  // the orientation columns are filled
 }
 
 TEST_CASE("GIVEN bad scenario options WHEN run THEN a clear error, no simulation") {
