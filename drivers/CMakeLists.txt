@@ -19,8 +19,8 @@ find_package(Threads REQUIRED)
 target_link_libraries(wbc_drivers PUBLIC wbc_can_protocol wbc_hal Threads::Threads)
 target_compile_options(wbc_drivers PRIVATE ${WBC_CORE_FLAGS})
 
-# Executables: the board loop and the stand-alone joint emulator (host tools: exceptions off
-# as well, they share the real-time code paths).
+# Executables: the board firmware and the stand-alone joint emulator (host tools: exceptions
+# off as well, they share the real-time code paths).
 add_executable(wbc_board apps/wbc_board.cpp)
 target_link_libraries(wbc_board PRIVATE wbc_drivers wbc_hal wbc_core)
 target_compile_options(wbc_board PRIVATE ${WBC_CORE_FLAGS})
@@ -28,3 +28,4 @@ target_compile_options(wbc_board PRIVATE ${WBC_CORE_FLAGS})
 add_executable(wbc_joint_emulator apps/wbc_joint_emulator.cpp)
 target_link_libraries(wbc_joint_emulator PRIVATE wbc_drivers)
 target_compile_options(wbc_joint_emulator PRIVATE ${WBC_CORE_FLAGS})
+

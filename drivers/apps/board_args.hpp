@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "app_args.hpp"
+#include "board_firmware.hpp"
 #include "hold_controller.hpp"
 #include "wbc/hal/rt_loop.hpp"
 
@@ -16,6 +17,9 @@ struct BoardOptions {
   char ifaces[kBoardBuses][kNameCapacity] = {};
   hal::RtLoopConfig loop{};
   board::HoldConfig hold{};
+  board::Mission mission{};
+  char control_path[108] = {};  ///< the control FIFO ("" = none)
+  bool budget = false;          ///< print the cycle budget histograms
 };
 
 inline const char* boardUsage() {
@@ -31,9 +35,95 @@ inline const char* boardUsage() {
          "  --kd NMS_PER_RAD           hold damping, 0..50 N m s/rad (default 2)\n"
          "  --auto-reenable-cycles N   re-enable after N healthy cycles in damping, 0..100000000 (0: never)\n"
          "  --max-overruns N           give up after more than N overruns in a row, 0..1000000000 (0: never)\n"
+         "  --startup-timeout-cycles N damping if the nodes are not all healthy after N cycles, 1..100000000\n"
+         "                             (default 2000)\n"
+         "  --at MS:COMMAND[:ARGS]     a timed command, MS ms after the loop started; repeatable, up to 32.\n"
+         "                             COMMAND is one of balance, damp, reenable, stop, approach, com:DX,DY,DZ,T,\n"
+         "                             object:DX,DY,DZ,T, loadshare:GAMMA,T, release:OX,OY,OZ,T,\n"
+         "                             grasp:M,CX,CY,CZ,IXX,IYY,IZZ,IXY,IXZ,IYZ,T (m, kg, kg m^2, s; W axes)\n"
+         "  --control PATH             a control FIFO (created if missing): one command per line, balance, damp,\n"
+         "                             reenable, stop, loadshare GAMMA T, feedforward on|off\n"
+         "  --budget                   print the cycle budget (read, control, write) histograms at the end\n"
          "  --help                     this text\n"
          "exit status: 0 run ended (or --help), 1 driver could not be configured or activated, 2 bad arguments,\n"
          "             3 the driver went to its error state, 4 the loop gave up on missed deadlines\n";
+}
+
+/// Parses one --at value "MS:COMMAND[:A,B,...]" into item.
+inline bool parseMissionItem(const char* text, board::MissionItem& item, ArgsMessage& msg) {
+  const char* colon = std::strchr(text, ':');
+  if (colon == nullptr) {
+    msg.set("--at '%s': expected MS:COMMAND[:ARGS]", text);
+    return false;
+  }
+  char ms[32] = {};
+  const auto ms_len = static_cast<std::size_t>(colon - text);
+  if (ms_len == 0 || ms_len >= sizeof ms) {
+    msg.set("--at '%s': expected a time in ms before the ':'", text);
+    return false;
+  }
+  std::memcpy(ms, text, ms_len);
+  long long t = 0;
+  if (!parseInteger("--at", ms, 0, 1'000'000'000'000LL, "ms", t, msg)) return false;
+  item = board::MissionItem{};
+  item.at_ns = static_cast<std::uint64_t>(t) * 1'000'000u;
+  const char* cmd = colon + 1;
+  const char* args = std::strchr(cmd, ':');
+  char name[16] = {};
+  const std::size_t name_len = args != nullptr ? static_cast<std::size_t>(args - cmd) : std::strlen(cmd);
+  if (name_len >= sizeof name) {
+    msg.set("--at '%s': unknown command", text);
+    return false;
+  }
+  std::memcpy(name, cmd, name_len);
+  struct Spec {
+    const char* name;
+    board::CommandKind kind;
+    int values;  // numbers before the duration
+    bool duration;
+  };
+  const Spec specs[] = {{"balance", board::CommandKind::kBalance, 0, false},   {"damp", board::CommandKind::kDamp, 0, false},
+                        {"reenable", board::CommandKind::kReenable, 0, false}, {"stop", board::CommandKind::kStop, 0, false},
+                        {"approach", board::CommandKind::kApproach, 0, false}, {"com", board::CommandKind::kComMove, 3, true},
+                        {"object", board::CommandKind::kObjectMove, 3, true},  {"loadshare", board::CommandKind::kLoadShare, 1, true},
+                        {"release", board::CommandKind::kRelease, 3, true},    {"grasp", board::CommandKind::kGrasp, 10, true}};
+  const Spec* spec = nullptr;
+  for (const Spec& sp : specs)
+    if (std::strcmp(sp.name, name) == 0) spec = &sp;
+  if (spec == nullptr) {
+    msg.set("--at '%s': unknown command '%s' (balance, damp, reenable, stop, approach, com, object, loadshare, release, grasp)",
+            text, name);
+    return false;
+  }
+  item.kind = spec->kind;
+  const int want = spec->values + (spec->duration ? 1 : 0);
+  int got = 0;
+  const char* p = args != nullptr ? args + 1 : nullptr;
+  while (p != nullptr && *p != '\0') {
+    const char* end = std::strchr(p, ',');
+    char num[48] = {};
+    const std::size_t len = end != nullptr ? static_cast<std::size_t>(end - p) : std::strlen(p);
+    if (got >= want || len == 0 || len >= sizeof num) {
+      msg.set("--at '%s': %s takes %d number%s", text, name, want, want == 1 ? "" : "s");
+      return false;
+    }
+    std::memcpy(num, p, len);
+    double x = 0.0;
+    if (!parseNumber("--at", num, -1e6, 1e6, "", x, msg)) return false;
+    if (got < spec->values) item.v[static_cast<std::size_t>(got)] = x;
+    else item.duration_s = x;
+    ++got;
+    p = end != nullptr ? end + 1 : nullptr;
+  }
+  if (got != want) {
+    msg.set("--at '%s': %s takes %d number%s, %d given", text, name, want, want == 1 ? "" : "s", got);
+    return false;
+  }
+  if (spec->duration && item.duration_s < 0.0) {
+    msg.set("--at '%s': the duration must be >= 0 s", text);
+    return false;
+  }
+  return true;
 }
 
 /// Fills opt from argv (defaults first, $WBC_VCAN_IFACES included). kError with msg naming the
@@ -45,10 +135,11 @@ inline ArgsStatus parseBoardArgs(int argc, char** argv, BoardOptions& opt, ArgsM
   const int defaults = defaultInterfaces(default_names, kBoardBuses + 1, msg);
   if (defaults == kBoardBuses) std::memcpy(opt.ifaces, default_names, sizeof opt.ifaces);
   bool ifaces_given = false;
-  auto is_flag = [](const char* a) { return std::strcmp(a, "--lock-memory") == 0; };
+  auto is_flag = [](const char* a) { return std::strcmp(a, "--lock-memory") == 0 || std::strcmp(a, "--budget") == 0; };
   auto is_option = [](const char* a) {
     const char* known[] = {"--ifaces", "--cycles", "--period-us", "--fifo", "--cpu", "--kp", "--kd",
-                           "--auto-reenable-cycles", "--max-overruns"};
+                           "--auto-reenable-cycles", "--max-overruns", "--startup-timeout-cycles", "--at",
+                           "--control"};
     for (const char* k : known)
       if (std::strcmp(a, k) == 0) return true;
     return false;
@@ -58,6 +149,24 @@ inline ArgsStatus parseBoardArgs(int argc, char** argv, BoardOptions& opt, ArgsM
     double x = 0.0;
     if (std::strcmp(a, "--lock-memory") == 0) {
       opt.loop.lock_memory = true;
+    } else if (std::strcmp(a, "--budget") == 0) {
+      opt.budget = true;
+    } else if (std::strcmp(a, "--startup-timeout-cycles") == 0) {
+      if (!parseInteger(a, v, 1, 100'000'000LL, "cycles", n, msg)) return false;
+      opt.hold.startup_timeout_cycles = static_cast<int>(n);
+    } else if (std::strcmp(a, "--at") == 0) {
+      if (opt.mission.count >= board::Mission::kMaxItems) {
+        msg.set("--at '%s': more than %d timed commands", v, board::Mission::kMaxItems);
+        return false;
+      }
+      if (!parseMissionItem(v, opt.mission.items[static_cast<std::size_t>(opt.mission.count)], msg)) return false;
+      ++opt.mission.count;
+    } else if (std::strcmp(a, "--control") == 0) {
+      if (v[0] == '\0' || std::strlen(v) >= sizeof opt.control_path) {
+        msg.set("--control '%s': a path of 1..%zu characters", v, sizeof opt.control_path - 1);
+        return false;
+      }
+      std::strncpy(opt.control_path, v, sizeof opt.control_path - 1);
     } else if (std::strcmp(a, "--ifaces") == 0) {
       char names[kBoardBuses + 1][kNameCapacity] = {};
       const int count = splitNames("--ifaces", v, names, kBoardBuses + 1, msg);
@@ -98,6 +207,13 @@ inline ArgsStatus parseBoardArgs(int argc, char** argv, BoardOptions& opt, ArgsM
   };
   const ArgsStatus s = walkArgs(argc, argv, is_flag, is_option, on, msg);
   if (s != ArgsStatus::kOk) return s;
+  // Timed commands in time order (stable: equal times keep their command-line order).
+  for (int i = 1; i < opt.mission.count; ++i)
+    for (int k = i; k > 0 && opt.mission.items[static_cast<std::size_t>(k - 1)].at_ns > opt.mission.items[static_cast<std::size_t>(k)].at_ns; --k) {
+      const board::MissionItem t = opt.mission.items[static_cast<std::size_t>(k)];
+      opt.mission.items[static_cast<std::size_t>(k)] = opt.mission.items[static_cast<std::size_t>(k - 1)];
+      opt.mission.items[static_cast<std::size_t>(k - 1)] = t;
+    }
   if (!ifaces_given) {
     if (defaults < 0) return ArgsStatus::kError;  // msg names WBC_VCAN_IFACES
     if (defaults != kBoardBuses) {

@@ -1,5 +1,6 @@
 #pragma once
-/// The board's joint-space mode until the balancing controller exists:
+/// The board's joint-space hold: the firmware's start-up and hold mode (board_firmware.hpp runs
+/// it until the operator hands over to the balancing controller):
 ///   waiting  (damping commanded) until every joint is fresh and healthy for settle_cycles; the
 ///            start is the operator's enable, so a driver safe mode caused by the start-up
 ///            transient (late first answers) is released here; after startup_timeout_cycles
@@ -42,9 +43,12 @@ class HoldController {
  public:
   explicit HoldController(const HoldConfig& config) : cfg_(config) {}
 
-  /// One cycle. driver_safe: the driver reports safe mode. Sets want_reenable when the
-  /// controller asks the driver to release its safe mode and the drives' latches.
-  void step(const JointMeasurements<NJ>& m, bool driver_safe, JointCommand<NJ>& cmd, bool& want_reenable) {
+  /// One cycle. driver_safe: the driver reports safe mode. others_ok: every other node the
+  /// caller watches (the IMU, the F/T sensors) is healthy; false counts as a faulty joint (it
+  /// keeps waiting from completing, and ends holding). Sets want_reenable when the controller
+  /// asks the driver to release its safe mode and the drives' latches.
+  void step(const JointMeasurements<NJ>& m, bool driver_safe, JointCommand<NJ>& cmd, bool& want_reenable,
+            bool others_ok = true) {
     want_reenable = false;
     bool all_ok = true;    // every joint fresh and fault-free
     bool usable = true;    // every joint fresh or held
@@ -56,6 +60,8 @@ class HoldController {
       recoverable = recoverable && (h == ChannelHealth::kOk ||
                                     (h == ChannelHealth::kFault && m.fault_code[static_cast<std::size_t>(j)] == kWatchdogFault));
     }
+    all_ok = all_ok && others_ok;
+    usable = usable && others_ok;
     const bool fault_while_holding = mode_ == BoardMode::kHolding && (!usable || driver_safe);
     const bool startup_failed = mode_ == BoardMode::kWaiting && waiting_cycles_ >= cfg_.startup_timeout_cycles;
     if (fault_while_holding || startup_failed) {
@@ -112,6 +118,9 @@ class HoldController {
   const VectorN<NJ>& holdPosition() const { return hold_position_rad_; }
   /// Largest number of cycles between the last all-healthy cycle and entering damping.
   std::int64_t worstDetectionCycles() const { return worst_detection_cycles_; }
+  /// Cycles spent waiting since the start (or the last re-enable).
+  int waitingCycles() const { return waiting_cycles_; }
+  const HoldConfig& config() const { return cfg_; }
 
  private:
   static constexpr std::uint16_t kWatchdogFault = 0x20;  // proto::fault::kCommandWatchdog

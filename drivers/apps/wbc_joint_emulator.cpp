@@ -1,7 +1,11 @@
 // wbc_joint_emulator: the emulated joints of the TORO-like robot on SocketCAN (vcan or real
 // CAN), free-running, answering the joint protocol. Prints its counters as key=value at exit.
 //
-//   wbc_joint_emulator [--ifaces a,b,c,d] [--nodes 6,6,7,6] [--duration-s S] [--period-us 1000] [--help]
+//   wbc_joint_emulator [--ifaces a,b,c,d] [--nodes 6,6,7,6] [--duration-s S] [--period-us 1000]
+//                      [--sensors toro|none] [--help]
+//
+// With --sensors toro (the default) it also serves the TORO-like IMU and foot F/T nodes
+// (sensor_protocol.hpp) as a robot standing still, so that wbc_board's start-up finds every node.
 //
 // --period-us is the joints' control tick (their watchdog counts ticks); keep it equal to the
 // board's loop period. Options and ranges: emulator_args.hpp (and docs/errors.md); every bad
@@ -18,6 +22,7 @@
 
 #include "emulator_args.hpp"
 #include "wbc/drivers/joint_emulator.hpp"
+#include "wbc/drivers/sensor_engine.hpp"
 #include "wbc/hal/clock.hpp"
 
 namespace {
@@ -49,6 +54,11 @@ int main(int argc, char** argv) {
     std::memcpy(cfg.interfaces[static_cast<std::size_t>(b)], opt.ifaces[b], 16);
     cfg.nodes_per_bus[static_cast<std::size_t>(b)] = opt.nodes[b];
   }
+  if (opt.toro_sensors) {
+    cfg.sensor_kind[static_cast<std::size_t>(wbc::drivers::kToroImuBus)] = static_cast<std::uint8_t>(wbc::drivers::sensor::SensorKind::kImu);
+    for (int b : wbc::drivers::kToroFtBus)
+      cfg.sensor_kind[static_cast<std::size_t>(b)] = static_cast<std::uint8_t>(wbc::drivers::sensor::SensorKind::kForceTorque);
+  }
   static wbc::drivers::JointEmulator emulator;
   wbc::hal::MonotonicClock clock;
   const wbc::hal::HalStatus s = emulator.open(cfg, clock.nowNs());
@@ -78,14 +88,15 @@ int main(int argc, char** argv) {
   for (int b = 0; b < num; ++b) drops += emulator.transport(b).kernelDrops();
   std::printf("commands_received=%llu\ncommands_accepted=%llu\ncrc_errors=%llu\nmalformed=%llu\nrepeated=%llu\n"
               "reordered=%llu\ntoo_old=%llu\nlost=%llu\nstale=%llu\nstates_sent=%llu\nsend_failed=%llu\nlatch_events=%llu\n"
-              "socket_drops=%llu\nqueue_overflows=%llu\n",
+              "socket_drops=%llu\nqueue_overflows=%llu\nsensor_frames_sent=%llu\n",
               static_cast<unsigned long long>(c.commands_received), static_cast<unsigned long long>(c.commands_accepted),
               static_cast<unsigned long long>(c.crc_errors), static_cast<unsigned long long>(c.malformed),
               static_cast<unsigned long long>(c.repeated), static_cast<unsigned long long>(c.reordered),
               static_cast<unsigned long long>(c.too_old), static_cast<unsigned long long>(c.lost),
               static_cast<unsigned long long>(c.stale), static_cast<unsigned long long>(c.states_sent),
               static_cast<unsigned long long>(c.send_failed), static_cast<unsigned long long>(emulator.totalLatchEvents()),
-              static_cast<unsigned long long>(drops), static_cast<unsigned long long>(c.queue_overflows));
+              static_cast<unsigned long long>(drops), static_cast<unsigned long long>(c.queue_overflows),
+              static_cast<unsigned long long>(c.sensor_frames_sent));
   std::fflush(stdout);
   return 0;
 }

@@ -213,6 +213,8 @@ void EmulatorBus::configure(int bus, int num_nodes, const EmulatedJointConfig& n
                             std::uint64_t max_command_age_ns, std::uint64_t now_ns) {
   bus_ = bus;
   num_nodes_ = num_nodes;
+  sensor_kind_ = 0;
+  sensor_counter_ = 0;
   max_command_age_ns_ = max_command_age_ns;
   sequence_.reset();
   for (int n = 1; n <= num_nodes; ++n) {
@@ -263,6 +265,38 @@ void EmulatorBus::onFrame(const CanFrame& frame, std::uint64_t arrival_ns, std::
     if (proto::encodeState(nd.nextState(), bus_, n, t.frame) == proto::EncodeStatus::kNonFinite) continue;
     out.push(t);
   }
+  if (sensor_kind_ == 0) return;
+  TimedFrame t;
+  t.node = proto::kMaxNodesPerBus + 1;  // not a joint: only whole-bus state faults reach it
+  t.arrival_ns = now_ns;
+  sensor::SensorHeader h;
+  h.counter = sensor_counter_;
+  h.echo = cmd.counter;
+  proto::EncodeStatus s = proto::EncodeStatus::kBadArgument;
+  if (sensor_kind_ == static_cast<std::uint8_t>(sensor::SensorKind::kImu)) {
+    sensor::ImuFrameData d;
+    d.header = h;
+    d.linear_acceleration_imu_m_s2 = Vector3(0.0, 0.0, 9.81);
+    s = sensor::encodeImu(d, bus_, 1, t.frame);
+  } else {
+    sensor::ForceTorqueFrameData d;
+    d.header = h;
+    d.wrench_sensor[2] = standing_force_N_;
+    s = sensor::encodeForceTorque(d, bus_, 1, t.frame);
+  }
+  if (s != proto::EncodeStatus::kOk) return;
+  ++sensor_counter_;
+  if (out.push(t)) ++counters_.sensor_frames_sent;
+}
+
+bool EmulatorBus::setSensor(std::uint8_t kind, double standing_force_N) {
+  if (kind != 0 && kind != static_cast<std::uint8_t>(sensor::SensorKind::kImu) &&
+      kind != static_cast<std::uint8_t>(sensor::SensorKind::kForceTorque))
+    return false;
+  if (!(standing_force_N >= -1e6 && standing_force_N <= 1e6)) return false;
+  sensor_kind_ = kind;
+  standing_force_N_ = standing_force_N;
+  return true;
 }
 
 void EmulatorBus::serviceCycle(FaultInjector& faults, const TimedFrame* received, int num_received, std::uint64_t now_ns,

@@ -38,6 +38,10 @@ HalStatus JointEmulator::open(const JointEmulatorConfig& config, std::uint64_t n
       return s;
     }
     buses_[static_cast<std::size_t>(b)].configure(b, n, config.node, config.period_ns, config.max_command_age_ns, now_ns);
+    if (!buses_[static_cast<std::size_t>(b)].setSensor(config.sensor_kind[static_cast<std::size_t>(b)])) {
+      close();
+      return HalStatus::kInvalidConfig;
+    }
   }
   return HalStatus::kOk;
 }
@@ -158,6 +162,7 @@ EmulatorBusCounters JointEmulator::totalCounters() const {
     s.states_sent += c.states_sent;
     s.send_failed += c.send_failed;
     s.queue_overflows += c.queue_overflows;
+    s.sensor_frames_sent += c.sensor_frames_sent;
   }
   return s;
 }

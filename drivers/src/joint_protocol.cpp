@@ -67,6 +67,8 @@ const char* describe(DecodeStatus s) {
     case DecodeStatus::kReservedNotZero: return "reserved bits set";
     case DecodeStatus::kBadSlotCount: return "bad slot count";
     case DecodeStatus::kBadMode: return "bad mode";
+    case DecodeStatus::kWrongKind: return "sensor frame of another kind";
+    case DecodeStatus::kBadValue: return "value outside its defined set";
   }
   return "unknown";
 }

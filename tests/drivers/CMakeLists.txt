@@ -20,6 +20,15 @@ wbc_add_driver_test(test_hold_controller test_hold_controller.cpp ${WBC_DOCTEST_
 wbc_add_driver_test(test_engine_faults test_engine_faults.cpp ${PROJECT_SOURCE_DIR}/tests/core/alloc_counter.cpp
                     ${WBC_DOCTEST_MAIN})
 wbc_add_driver_test(test_app_args test_app_args.cpp ${WBC_DOCTEST_MAIN})
+wbc_add_driver_test(test_sensor_protocol test_sensor_protocol.cpp ${WBC_DOCTEST_MAIN})
+wbc_add_driver_test(test_sensor_engine test_sensor_engine.cpp ${WBC_DOCTEST_MAIN})
+# The firmware cycle (apps/board_firmware.hpp) with in-memory HAL devices: the core controller
+# runs in it, so it links wbc_core; no allocation in cycle() (the counter and Eigen's guard).
+wbc_add_driver_test(test_board_firmware test_board_firmware.cpp ${PROJECT_SOURCE_DIR}/tests/core/alloc_counter.cpp
+                    ${WBC_DOCTEST_MAIN})
+target_link_libraries(test_board_firmware PRIVATE wbc_core)
+target_compile_definitions(test_board_firmware PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+target_compile_options(test_board_firmware PRIVATE -include ${PROJECT_SOURCE_DIR}/tests/core/eigen_assert_hook.hpp)
 # The executables' exit codes and messages for bad command lines (host: runs the binaries).
 if(NOT CMAKE_CROSSCOMPILING)
   add_test(NAME test_app_errors

@@ -90,6 +90,78 @@ TEST_CASE("GIVEN wbc_board's options WHEN valid THEN parsed exactly; --help is k
   CHECK(board({"--cycles", "1", "-h"}, opt, msg) == ArgsStatus::kHelp);
 }
 
+TEST_CASE("GIVEN the firmware's options (timed commands, startup timeout, control FIFO, budget) WHEN valid THEN parsed "
+          "exactly, the timed commands in time order") {
+  NoEnv no_env;
+  static wbc::apps::BoardOptions opt;
+  std::string msg;
+  REQUIRE(board({"--at", "3000:com:0,0,-0.02,1.5", "--at", "500:balance", "--at", "3000:stop", "--startup-timeout-cycles",
+                 "123", "--control", "/tmp/wbc.ctl", "--budget", "--at", "100:loadshare:0.25,0"},
+                opt, msg) == ArgsStatus::kOk);
+  CHECK(opt.hold.startup_timeout_cycles == 123);
+  CHECK(std::string(opt.control_path) == "/tmp/wbc.ctl");
+  CHECK(opt.budget);
+  REQUIRE(opt.mission.count == 4);
+  using wbc::board::CommandKind;
+  CHECK(opt.mission.items[0].kind == CommandKind::kLoadShare);
+  CHECK(opt.mission.items[0].at_ns == 100'000'000u);
+  CHECK(opt.mission.items[0].v[0] == 0.25);
+  CHECK(opt.mission.items[0].duration_s == 0.0);
+  CHECK(opt.mission.items[1].kind == CommandKind::kBalance);
+  CHECK(opt.mission.items[2].kind == CommandKind::kComMove);  // equal times keep their order
+  CHECK(opt.mission.items[2].v[2] == -0.02);
+  CHECK(opt.mission.items[2].duration_s == 1.5);
+  CHECK(opt.mission.items[3].kind == CommandKind::kStop);
+  CHECK(opt.mission.items[3].at_ns == 3'000'000'000u);
+  REQUIRE(board({"--at", "0:grasp:3,0,0,0,0.1,0.1,0.1,0,0,0,0.5"}, opt, msg) == ArgsStatus::kOk);
+  CHECK(opt.mission.items[0].kind == CommandKind::kGrasp);
+  CHECK(opt.mission.items[0].v[4] == 0.1);
+  CHECK(opt.mission.items[0].duration_s == 0.5);
+}
+
+TEST_CASE("GIVEN a bad timed command or firmware option WHEN parsed THEN kError naming it") {
+  NoEnv no_env;
+  struct Case {
+    std::vector<std::string> args;
+    const char* message;
+  };
+  const Case cases[] = {
+      {{"--at", "balance"}, "--at 'balance': expected MS:COMMAND[:ARGS]"},
+      {{"--at", ":balance"}, "--at ':balance': expected a time in ms before the ':'"},
+      {{"--at", "x:balance"}, "--at 'x': not an integer"},
+      {{"--at", "-5:balance"}, "--at '-5': out of range"},
+      {{"--at", "10:jump"}, "--at '10:jump': unknown command 'jump'"},
+      {{"--at", "10:averyveryverylongcommand"}, "--at '10:averyveryverylongcommand': unknown command"},
+      {{"--at", "10:com:1,2"}, "--at '10:com:1,2': com takes 4 numbers, 2 given"},
+      {{"--at", "10:com:1,2,3,4,5"}, "--at '10:com:1,2,3,4,5': com takes 4 numbers"},
+      {{"--at", "10:com:1,,3,4"}, "--at '10:com:1,,3,4': com takes 4 numbers"},
+      {{"--at", "10:com:1,2,nan,4"}, "--at 'nan': not a finite decimal number"},
+      {{"--at", "10:com:0,0,0,-1"}, "--at '10:com:0,0,0,-1': the duration must be >= 0 s"},
+      {{"--at", "10:balance:1"}, "--at '10:balance:1': balance takes 0 numbers"},
+      {{"--startup-timeout-cycles", "0"}, "--startup-timeout-cycles '0': out of range"},
+      {{"--control", ""}, "--control '': a path of 1..107 characters"},
+      {{"--budget", "yes"}, "unexpected argument 'yes'"},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(c.args[1]);
+    static wbc::apps::BoardOptions opt;
+    std::string msg;
+    CHECK(board(c.args, opt, msg) == ArgsStatus::kError);
+    CAPTURE(msg);
+    CHECK(msg.find(c.message) != std::string::npos);
+  }
+  // More than 32 timed commands.
+  std::vector<std::string> many;
+  for (int i = 0; i < 33; ++i) {
+    many.push_back("--at");
+    many.push_back(std::to_string(i) + ":damp");
+  }
+  static wbc::apps::BoardOptions opt;
+  std::string msg;
+  CHECK(board(many, opt, msg) == ArgsStatus::kError);
+  CHECK(msg.find("more than 32 timed commands") != std::string::npos);
+}
+
 TEST_CASE("GIVEN a bad wbc_board option WHEN parsed THEN kError naming the option and its range") {
   NoEnv no_env;
   struct Case {
@@ -148,9 +220,13 @@ TEST_CASE("GIVEN wbc_joint_emulator's options WHEN parsed THEN the values, or kE
   CHECK(opt.nodes[1] == 8);
   CHECK(opt.duration_s == 2.5);
   CHECK(opt.period_ns == 10'000'000);
+  CHECK_FALSE(opt.toro_sensors);  // 2 buses: joints only unless asked
   REQUIRE(emulator({}, opt, msg) == ArgsStatus::kOk);
   CHECK(opt.num_buses == 4);
   CHECK(opt.nodes[2] == 7);
+  CHECK(opt.toro_sensors);  // the board's 4 buses: the IMU and F/T nodes are served
+  REQUIRE(emulator({"--sensors", "none"}, opt, msg) == ArgsStatus::kOk);
+  CHECK_FALSE(opt.toro_sensors);
   CHECK(emulator({"--help"}, opt, msg) == ArgsStatus::kHelp);
   struct Case {
     std::vector<std::string> args;
@@ -166,6 +242,8 @@ TEST_CASE("GIVEN wbc_joint_emulator's options WHEN parsed THEN the values, or kE
       {{"--ifaces", "a,b,c,d,e,f,g,h,i"}, "--ifaces 'a,b,c,d,e,f,g,h,i': 9 names; at most 8"},
       {{"--duration-s"}, "option --duration-s needs a value"},
       {{"--bogus", "1"}, "unknown option '--bogus'"},
+      {{"--sensors", "imu"}, "--sensors 'imu': must be toro or none"},
+      {{"--ifaces", "a,b", "--sensors", "toro"}, "--sensors toro: needs the 4 TORO-like buses"},
   };
   for (const Case& c : cases) {
     CAPTURE(c.args[0]);

@@ -209,6 +209,8 @@ class JointBusEngine {
   bool babbling(int joint) const { return joints_[static_cast<std::size_t>(joint)].babble_cycles_left > 0; }
   /// Counter of the last command frame sent on bus.
   std::uint8_t lastCommandCounter(int bus) const { return buses_[static_cast<std::size_t>(bus)].last_sent_counter; }
+  /// A command frame went out on bus since activation (so lastCommandCounter() means one).
+  bool commandSent(int bus) const { return buses_[static_cast<std::size_t>(bus)].sent_since_activation; }
   std::uint64_t cycle() const { return cycle_; }
   /// Sums over all joints / buses (for logs and tests).
   JointCounters totalJointCounters() const;

@@ -20,6 +20,7 @@
 #include "wbc/drivers/e2e.hpp"
 #include "wbc/drivers/joint_bus_engine.hpp"
 #include "wbc/drivers/joint_protocol.hpp"
+#include "wbc/drivers/sensor_protocol.hpp"
 #include "wbc/drivers/socketcan.hpp"
 #include "wbc/hal/hal_status.hpp"
 
@@ -189,6 +190,7 @@ struct EmulatorBusCounters {
   std::uint64_t states_sent = 0;
   std::uint64_t send_failed = 0;
   std::uint64_t queue_overflows = 0;  ///< frames dropped by the emulator's own fixed queues (must stay 0)
+  std::uint64_t sensor_frames_sent = 0;  ///< IMU / F/T frames (sensor_protocol.hpp) answered
 };
 
 /// The emulated nodes of one bus and its command-side end-to-end checks.
@@ -196,6 +198,12 @@ class EmulatorBus {
  public:
   void configure(int bus, int num_nodes, const EmulatedJointConfig& node_config, std::uint64_t period_ns,
                  std::uint64_t max_command_age_ns, std::uint64_t now_ns);
+  /// A sensor node (node 1 of the sensor block, sensor::sensorId(bus, 1)) on this bus: kind 0
+  /// none (the default), sensor::SensorKind kImu or kForceTorque. It answers every accepted
+  /// command frame after the joints with one frame that echoes the command's counter: a robot
+  /// standing still (IMU: identity orientation, no rotation, specific force +g along z; F/T: half
+  /// of the weight given, N, on z). false (nothing changed) for an unknown kind.
+  bool setSensor(std::uint8_t kind, double standing_force_N = 375.0);
   /// Advances every node to now_ns (motor model, watchdog).
   void advanceTo(std::uint64_t now_ns);
   /// One frame received on the bus at arrival_ns, processed at now_ns; answers go to out.
@@ -222,6 +230,9 @@ class EmulatorBus {
   SequenceChecker sequence_;
   std::array<EmulatedJointNode, proto::kMaxNodesPerBus> nodes_{};
   EmulatorBusCounters counters_;
+  std::uint8_t sensor_kind_ = 0;
+  std::uint8_t sensor_counter_ = 0;
+  double standing_force_N_ = 375.0;
 };
 
 struct JointEmulatorConfig {
@@ -231,6 +242,8 @@ struct JointEmulatorConfig {
   EmulatedJointConfig node{};
   std::uint64_t period_ns = 1'000'000;
   std::uint64_t max_command_age_ns = 1'500'000;  ///< a command older than this when processed is rejected
+  /// Per bus: the sensor node it serves (EmulatorBus::setSensor; 0 none, the default).
+  std::array<std::uint8_t, proto::kMaxBuses> sensor_kind{};
 };
 
 /// Emulator config matching a driver config (same interfaces and node counts).

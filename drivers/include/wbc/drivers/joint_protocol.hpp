@@ -113,6 +113,8 @@ enum class DecodeStatus : std::uint8_t {
   kReservedNotZero = 6,   ///< reserved bits or unused slots not zero
   kBadSlotCount = 7,
   kBadMode = 8,
+  kWrongKind = 9,         ///< sensor frame of another kind (an F/T frame where an IMU is expected)
+  kBadValue = 10,         ///< a field outside its defined set (e.g. a quaternion vector part beyond 1)
 };
 
 const char* describe(DecodeStatus s);
