@@ -6,6 +6,8 @@
 #
 # ARGs become the semihosting command line (SYS_GET_CMDLINE), e.g. to select a self-test case.
 # WBC_QEMU_TIMEOUT (seconds, default 120) bounds the run: a hung image exits 124.
+# WBC_QEMU_ICOUNT=1 runs with -icount shift=0 (1 ns of virtual time per executed instruction,
+# deterministic: sleep=off, align=off) for the instruction counts of step_cost.cpp.
 # The toolchain file uses this script as CMAKE_CROSSCOMPILING_EMULATOR, so ctest runs every
 # bare-metal test through it.
 set -u
@@ -21,6 +23,11 @@ if [ ! -f "$elf" ]; then
 fi
 timeout_s=${WBC_QEMU_TIMEOUT:-120}
 
+icount=()
+if [ "${WBC_QEMU_ICOUNT:-0}" = 1 ]; then
+  icount=(-icount shift=0,align=off,sleep=off)
+fi
+
 cmdline=()
 if [ $# -gt 0 ]; then
   cmdline=(-append "$*")
@@ -32,7 +39,7 @@ fi
 timeout -k 5 "$timeout_s" \
   qemu-system-arm -M mps2-an500 -nographic -monitor none \
     -semihosting-config enable=on,target=native \
-    -kernel "$elf" "${cmdline[@]}" </dev/null
+    "${icount[@]}" -kernel "$elf" "${cmdline[@]}" </dev/null
 rc=$?
 if [ $rc -eq 124 ] || [ $rc -eq 137 ]; then
   echo "run-mps2-an500: TIMEOUT after ${timeout_s}s running $elf" >&2

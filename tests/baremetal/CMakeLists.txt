@@ -92,6 +92,20 @@ add_test(NAME baremetal_controller
 set_tests_properties(baremetal_controller PROPERTIES
   FAIL_REGULAR_EXPRESSION "${WBC_BM_FATAL_OUTPUT}" TIMEOUT 600)
 
+# ---- instructions per control step (issue 13): deterministic under -icount shift=0 --------
+# The budgets are the medians recorded in docs/baremetal.md plus 10 %: a change that makes the
+# step 10 % longer on the target fails here (update both, with the reason, when it is meant).
+wbc_baremetal_image(wbc_baremetal_step_cost step_cost.cpp)
+target_link_libraries(wbc_baremetal_step_cost PRIVATE wbc_core)
+target_compile_definitions(wbc_baremetal_step_cost PRIVATE
+  WBC_M7_BALANCE_STEP_BUDGET=306000u WBC_M7_DUAL_ARM_STEP_BUDGET=324000u)
+add_test(NAME baremetal_step_cost
+  COMMAND ${CMAKE_COMMAND} -E env WBC_QEMU_ICOUNT=1
+          ${WBC_BASH} ${WBC_BM_RUN_EXPECT} --pass "step cost: OK" "calibration: a loop of 400000 instructions reads 400000" --
+          ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:wbc_baremetal_step_cost>)
+set_tests_properties(baremetal_step_cost PROPERTIES
+  FAIL_REGULAR_EXPRESSION "${WBC_BM_FATAL_OUTPUT}" TIMEOUT 600)
+
 # ---- Eigen GEMM / LLT without the core --------------------------------------------------
 wbc_baremetal_image(wbc_baremetal_eigen_smoke eigen_smoke.cpp)
 add_test(NAME baremetal_eigen_smoke
