@@ -384,6 +384,27 @@ double scenarioDuration(const ScenarioOptions& o) { return o.duration_s > 0.0 ? 
 
 std::vector<PlannedEvent> plannedEvents(const ScenarioOptions& o) { return makeScript(o)->plannedEvents(o); }
 
+std::string pushVerdict(const ScenarioResult& r) {
+  char b[200];
+  if (r.safe_mode) return "safe mode";
+  if (r.fell) return "fell";
+  if (r.sole_slip_max_m > kMaxSoleSlipM) {
+    std::snprintf(b, sizeof b, "a sole slid %.1f mm (> %.0f mm)", 1e3 * r.sole_slip_max_m, 1e3 * kMaxSoleSlipM);
+    return b;
+  }
+  if (r.sole_tilt_max_rad > kMaxSoleTiltRad) {
+    std::snprintf(b, sizeof b, "a sole tilted %.3f rad (> %.2f rad)", r.sole_tilt_max_rad, kMaxSoleTiltRad);
+    return b;
+  }
+  if (!r.com_recovery_judged) return "the run ended before the CoM's return could be judged";
+  if (r.com_recovery_error_m > kComRecoveryM) {
+    std::snprintf(b, sizeof b, "the CoM %.1f mm from its set-point %.0f s after the push (> %.0f mm)", 1e3 * r.com_recovery_error_m,
+                  kComRecoveryS, 1e3 * kComRecoveryM);
+    return b;
+  }
+  return "";
+}
+
 double minimumDuration(const ScenarioOptions& o, PlannedEvent* latest) {
   double need = 0.0;
   for (const PlannedEvent& e : plannedEvents(o)) {
@@ -491,6 +512,27 @@ ScenarioResult runScenario(const ScenarioOptions& o) {
   tl::Command cmd;
   ControllerStatus status;
 
+  // The feet and the push bound (ground truth; the soles' rectangles are the URDF's, centred).
+  const std::array<int, 2> sole_frames{tl::kLeftSole, tl::kRightSole};
+  std::array<Eigen::Vector2d, 2> sole_xy0;
+  for (int i = 0; i < 2; ++i) sole_xy0[i] = ctx.truth.sole_position_W[i].head<2>();
+  const double push_end_s = o.push_start_s + o.push_duration_s;
+  if (o.kind == ScenarioKind::kPush) {
+    const Eigen::Vector3d u = pushDirectionVector(o.push_direction);
+    double d = -1e9;  // the support polygon's extent beyond the CoM in the push direction
+    for (int i = 0; i < 2; ++i) {
+      const auto& f = controllerModel().frames[static_cast<std::size_t>(sole_frames[i])];
+      const Matrix3 Rs = ctx.truth.sole_orientation_W[i].toRotationMatrix();
+      for (const double sx : {-0.5, 0.5})
+        for (const double sy : {-0.5, 0.5}) {
+          const Eigen::Vector3d c = ctx.truth.sole_position_W[i] + Rs * Eigen::Vector3d(sx * f.rectangle_length_m, sy * f.rectangle_width_m, 0.0);
+          d = std::max(d, (c - ctx.truth.com_W).dot(u));
+        }
+    }
+    const double z = ctx.truth.com_W.z() - 0.5 * (ctx.truth.sole_position_W[0].z() + ctx.truth.sole_position_W[1].z());
+    res.push_bound_Ns = ctx.truth.mass_kg * std::sqrt(9.81 / z) * std::max(d, 0.0);  // capture point at the edge
+  }
+
   for (std::uint64_t k = 0; k < cycles; ++k) {
     if (o.stop != nullptr && *o.stop != 0) {  // at a cycle boundary: every logged row is whole
       res.interrupted = true;
@@ -520,6 +562,16 @@ ScenarioResult runScenario(const ScenarioOptions& o) {
     const double tilt = std::acos(std::clamp(R(2, 2), -1.0, 1.0));
     if (ctx.truth.base_position_W.z() < 0.55 || tilt > 0.5) res.fell = true;
     if (controller->safeMode()) res.safe_mode = res.fell = true;
+    for (int i = 0; i < 2; ++i) {
+      if (!ctx.truth.foot_in_contact[i]) continue;
+      res.sole_slip_max_m = std::max(res.sole_slip_max_m, (ctx.truth.sole_position_W[i].head<2>() - sole_xy0[i]).norm());
+      const double c = ctx.truth.sole_orientation_W[i].toRotationMatrix()(2, 2);
+      res.sole_tilt_max_rad = std::max(res.sole_tilt_max_rad, std::acos(std::clamp(c, -1.0, 1.0)));
+    }
+    if (o.kind == ScenarioKind::kPush && !res.com_recovery_judged && ctx.t >= push_end_s + kComRecoveryS - 1e-9) {
+      res.com_recovery_judged = true;
+      res.com_recovery_error_m = (ctx.truth.com_W - des_W).norm();
+    }
     if (ctx.t >= res.evaluation_start_s) {
       const double e = script->comError(ctx.truth.com_W, des_W);
       err_sq += e * e;

@@ -152,7 +152,27 @@ struct ScenarioResult {
   double step_time_median_us = 0.0, step_time_p999_us = 0.0, step_time_max_us = 0.0;
   std::uint64_t cycles = 0;
   double push_impulse_Ns = 0.0;    ///< |push force| integrated over the cycles it was applied
+  // The feet and the return to the set-point, from ground truth (issue 9's criteria)
+  double sole_slip_max_m = 0.0;    ///< largest horizontal travel of a sole in contact from where it stood at the start
+  double sole_tilt_max_rad = 0.0;  ///< largest tilt of a sole in contact (its z axis against W's z)
+  bool com_recovery_judged = false;  ///< push: the run reached kComRecoveryS after the push
+  double com_recovery_error_m = 0.0; ///< push: |true CoM - set-point| kComRecoveryS after the push
+  double push_bound_Ns = 0.0;      ///< push: the inverted-pendulum bound m omega d in the push direction
 };
+
+/// A push counts as survived only if (issue 9): no sole slides more than 5 mm, no sole tilts
+/// more than 0.02 rad, no safe mode, no fall, and the true CoM is back within 5 mm of its
+/// set-point 3 s after the push. (The plant's contact is the soles only: "no other contact"
+/// cannot be violated there; a fall is caught by the base height and tilt.)
+inline constexpr double kMaxSoleSlipM = 5e-3, kMaxSoleTiltRad = 0.02, kComRecoveryM = 5e-3, kComRecoveryS = 3.0;
+inline bool pushSurvived(const ScenarioResult& r) {
+  return !r.fell && !r.safe_mode && r.sole_slip_max_m <= kMaxSoleSlipM && r.sole_tilt_max_rad <= kMaxSoleTiltRad &&
+         r.com_recovery_judged && r.com_recovery_error_m <= kComRecoveryM;
+}
+/// The push force's direction in W ("from the front" pushes towards -x).
+Eigen::Vector3d pushDirectionVector(PushDirection d);
+/// Why a push was not survived ("" if it was).
+std::string pushVerdict(const ScenarioResult& r);
 
 /// Thrown by runScenario when the plant's URDF is rejected (invalid masses, inertias, ...) or
 /// is not the robot compiled into the controller and no deliberate difference is declared.

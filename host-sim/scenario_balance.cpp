@@ -7,10 +7,9 @@
 #include "scenario_script.hpp"
 
 namespace wbc::sim {
-namespace {
 
 /// The push: "from the front" pushes the robot backwards (-x), "from the left" to the right (-y).
-Eigen::Vector3d pushVector(PushDirection d) {
+Eigen::Vector3d pushDirectionVector(PushDirection d) {
   switch (d) {
     case PushDirection::kFront: return Eigen::Vector3d(-1, 0, 0);
     case PushDirection::kBack: return Eigen::Vector3d(1, 0, 0);
@@ -19,6 +18,8 @@ Eigen::Vector3d pushVector(PushDirection d) {
   }
   return Eigen::Vector3d::Zero();
 }
+
+namespace {
 
 constexpr double kSwayFadeInS = 2.0;  ///< T_e of the sway's minimum-jerk fade-in
 
@@ -71,13 +72,15 @@ class PushScript final : public ScenarioScript {
   std::vector<PlannedEvent> plannedEvents(const ScenarioOptions& o) const override {
     char what[96];
     std::snprintf(what, sizeof what, "push at the pelvis, %g N for %g s", o.push_force_N, o.push_duration_s);
-    return {{what, o.push_start_s, o.push_start_s + o.push_duration_s, "push_duration_s"}};
+    const double end = o.push_start_s + o.push_duration_s;
+    return {{what, o.push_start_s, end, "push_duration_s"},
+            {"the CoM's return to its set-point, judged 3 s after the push", end + kComRecoveryS, end + kComRecoveryS, "push_duration_s"}};
   }
   void command(ScenarioContext& ctx) override {
     const ScenarioOptions& o = ctx.options;
     const bool on = ctx.t >= o.push_start_s && ctx.t < o.push_start_s + o.push_duration_s;
     ctx.push_force_N = on ? o.push_force_N : 0.0;
-    ctx.plant.setExternalForce(ctx.push_force_N * pushVector(o.push_direction));
+    ctx.plant.setExternalForce(ctx.push_force_N * pushDirectionVector(o.push_direction));
   }
   bool stopAfterFall(double, double) const override { return true; }
 };

@@ -511,13 +511,16 @@ int main(int argc, char** argv) {
       }
       (run.object_row ? object_rows : rows).push_back({run.name, r, note});
       if (!run.search || r.interrupted) continue;
-      // Largest survived impulse: the push force raised in 25 N steps until a fall.
+      // Largest survived impulse (wbc::sim::pushSurvived: no slip, no tilt, no safe mode, the
+      // CoM back at its set-point): the push force raised in 25 N steps until the first failure.
       const ScenarioOptions& o = run.o;
-      double survived = r.fell ? 0.0 : o.push_force_N;
+      double survived = wbc::sim::pushSurvived(r) ? o.push_force_N : 0.0;
+      std::string first_failure = wbc::sim::pushVerdict(r);
+      double failed_at = survived > 0.0 ? 0.0 : o.push_force_N;
       bool complete = true;
       ScenarioOptions s = o;
       s.csv_path = (output.folder / (run.name + "_search.csv")).string();  // the last search run's log
-      for (double f = o.push_force_N + 25.0; !r.fell && f <= 600.0; f += 25.0) {
+      for (double f = o.push_force_N + 25.0; survived > 0.0 && f <= 600.0; f += 25.0) {
         s.push_force_N = f;
         s.progress = [&](double t, double T) { printProgress(run.name + " " + std::to_string(static_cast<int>(f)) + " N", t, T); };
         const ScenarioResult q = wbc::sim::runScenario(s);
@@ -527,16 +530,26 @@ int main(int argc, char** argv) {
           stopped_at_s = static_cast<double>(q.cycles) * 1e-3;
           break;
         }
-        if (q.fell) break;
+        if (!wbc::sim::pushSurvived(q)) {
+          first_failure = wbc::sim::pushVerdict(q);
+          failed_at = f;
+          break;
+        }
         survived = f;
       }
       if (std::find(written.begin(), written.end(), run.name + "_search.csv") == written.end() && fs::exists(s.csv_path))
         written.push_back(run.name + "_search.csv");
       if (isatty(STDERR_FILENO) != 0) std::fprintf(stderr, "\r%80s\r", "");
-      char line[200];
-      std::snprintf(line, sizeof line, "  %-6s largest survived: %6.1f N s  (%.0f N for %.2f s)%s", wbc::sim::pushDirectionName(o.push_direction),
-                    survived * o.push_duration_s, survived, o.push_duration_s, complete ? "" : "  (search interrupted: at least)");
+      char line[400];
+      const double p_Ns = survived * o.push_duration_s;
+      std::snprintf(line, sizeof line, "  %-6s largest survived: %6.1f N s  (%.0f N for %.2f s); inverted-pendulum bound %.1f N s (%.0f %%)%s",
+                    wbc::sim::pushDirectionName(o.push_direction), p_Ns, survived, o.push_duration_s, r.push_bound_Ns,
+                    r.push_bound_Ns > 0.0 ? 100.0 * p_Ns / r.push_bound_Ns : 0.0, complete ? "" : "  (search interrupted: at least)");
       impulse_lines.emplace_back(line);
+      if (complete && failed_at > 0.0) {
+        std::snprintf(line, sizeof line, "         %.1f N s not survived: %s", failed_at * o.push_duration_s, first_failure.c_str());
+        impulse_lines.emplace_back(line);
+      }
     }
   } catch (const wbc::sim::ModelMismatchError& e) {
     std::fprintf(stderr, "\nwbc_sim: %s\n", e.what());
@@ -553,18 +566,26 @@ int main(int argc, char** argv) {
   bool ok = true;
   for (const Row& row : rows) {
     const ScenarioResult& r = row.r;
+    const bool push = r.kind == ScenarioKind::kPush && !r.interrupted;
+    // The exit status counts falls; a push that is not survived under the strict criteria is
+    // reported in its row (the back push at 15 N s tilts a sole today: issue 9).
     ok = ok && !r.fell;
     const bool evaluated = r.com_error_cycles > 0;
     appendf(summary, "%-13s %-9s %s %s %s %8.1fus %9.1f %9.1f %7.2fx %6d  %s\n", row.name.c_str(), outcome(r, false),
             mm(r.com_error_rms_m, evaluated, 11, 3).c_str(), mm(r.com_error_max_m, evaluated, 11, 3).c_str(),
             mm(r.com_drift_m, r.com_drift_measured, 11, 3).c_str(), r.step_time_median_us, r.step_time_p999_us, r.step_time_max_us,
             r.real_time_factor, r.qp_iterations_max, row.note.c_str());
+    if (push)
+      appendf(summary, "%-13s %s: sole slip max %.2f mm, sole tilt max %.4f rad, CoM %.2f mm from its set-point 3 s after the push\n", "",
+              wbc::sim::pushSurvived(r) ? "survived" : ("NOT SURVIVED (" + wbc::sim::pushVerdict(r) + ")").c_str(), 1e3 * r.sole_slip_max_m,
+              r.sole_tilt_max_rad, 1e3 * r.com_recovery_error_m);
     if (r.kind == ScenarioKind::kSingleSupport)
       appendf(summary, "%-13s lifted foot %.1f mm, stance foot carries %.1f %% of the load\n", "", 1e3 * r.lifted_foot_height_m,
               100.0 * r.stance_load_fraction);
   }
   if (!impulse_lines.empty()) {
-    appendf(summary, "\npush recovery (impulse at the pelvis while standing):\n");
+    appendf(summary, "\npush recovery (impulse at the pelvis while standing; survived: no sole slides > 5 mm or tilts > 0.02 rad,\n"
+                     "no safe mode, the true CoM within 5 mm of its set-point 3 s after the push; ground truth):\n");
     for (const std::string& l : impulse_lines) appendf(summary, "%s\n", l.c_str());
   }
   if (!object_rows.empty()) {

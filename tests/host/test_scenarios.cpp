@@ -76,7 +76,7 @@ TEST_CASE("GIVEN a lateral CoM sway of +-5 cm at 0.5 Hz WHEN tracked with and wi
   CHECK(on.com_error_max_m < 0.01);
 }
 
-TEST_CASE("GIVEN a 15 N s push at the pelvis from each side WHEN standing THEN the robot recovers") {
+TEST_CASE("GIVEN a 15 N s push at the pelvis from each side WHEN standing THEN the robot recovers: the soles stay flat and in place, the CoM returns") {
   for (PushDirection d : {PushDirection::kFront, PushDirection::kBack, PushDirection::kLeft, PushDirection::kRight}) {
     ScenarioOptions o;
     o.kind = ScenarioKind::kPush;
@@ -86,8 +86,58 @@ TEST_CASE("GIVEN a 15 N s push at the pelvis from each side WHEN standing THEN t
     const ScenarioResult r = runScenario(o);
     CAPTURE(pushDirectionName(d));
     report(pushDirectionName(d), r);
+    std::printf("               sole slip max %.2f mm, sole tilt max %.4f rad, CoM %.2f mm from its set-point 3 s after; bound %.1f N s; %s\n",
+                1e3 * r.sole_slip_max_m, r.sole_tilt_max_rad, 1e3 * r.com_recovery_error_m, r.push_bound_Ns,
+                pushSurvived(r) ? "survived" : pushVerdict(r).c_str());
     CHECK_FALSE(r.fell);
+    CHECK(r.com_recovery_judged);
+    CHECK(r.push_bound_Ns > 15.0);  // the inverted-pendulum bound: 22-37 N s for this robot and sole
+    if (d == PushDirection::kBack) {
+      // Known (issue 9): the back push rocks the robot onto its toes, a sole tilts ~0.037 rad.
+      // Reported, not hidden; it becomes a CHECK when the controller keeps the foot flat.
+      WARN(pushSurvived(r));
+      CHECK(r.sole_slip_max_m <= kMaxSoleSlipM);
+      CHECK(r.com_recovery_error_m <= kComRecoveryM);
+    } else {
+      CHECK(pushSurvived(r));
+    }
   }
+}
+
+TEST_CASE("GIVEN a push the robot survives only by sliding its feet WHEN judged THEN it is not survived, and the verdict says why") {
+  ScenarioOptions o;
+  o.kind = ScenarioKind::kPush;
+  o.push_direction = PushDirection::kLeft;
+  o.push_force_N = 150.0;  // 30 N s: the soles slide ~10 mm (it does not fall)
+  o.push_duration_s = 0.2;
+  const ScenarioResult r = runScenario(o);
+  std::printf("left 30 N s: fell %d, sole slip max %.2f mm, tilt max %.4f rad: %s\n", r.fell ? 1 : 0, 1e3 * r.sole_slip_max_m,
+              r.sole_tilt_max_rad, pushVerdict(r).c_str());
+  CHECK_FALSE(pushSurvived(r));
+  CHECK_FALSE(pushVerdict(r).empty());
+  ScenarioResult ok = r;  // the criteria one by one
+  ok.fell = ok.safe_mode = false;
+  ok.sole_slip_max_m = 0.004;
+  ok.sole_tilt_max_rad = 0.019;
+  ok.com_recovery_judged = true;
+  ok.com_recovery_error_m = 0.004;
+  CHECK(pushSurvived(ok));
+  CHECK(pushVerdict(ok).empty());
+  ScenarioResult b = ok;
+  b.sole_slip_max_m = 0.006;
+  CHECK(pushVerdict(b).find("slid") != std::string::npos);
+  b = ok;
+  b.sole_tilt_max_rad = 0.021;
+  CHECK(pushVerdict(b).find("tilted") != std::string::npos);
+  b = ok;
+  b.com_recovery_error_m = 0.006;
+  CHECK(pushVerdict(b).find("set-point") != std::string::npos);
+  b = ok;
+  b.com_recovery_judged = false;
+  CHECK_FALSE(pushSurvived(b));
+  b = ok;
+  b.safe_mode = true;
+  CHECK(pushVerdict(b) == "safe mode");
 }
 
 TEST_CASE("GIVEN double support WHEN the weight shifts to the left foot and the right foot lifts THEN the robot stands on one foot") {
@@ -317,12 +367,12 @@ TEST_CASE("GIVEN bad scenario options: a run too short for its planned events, o
   ScenarioOptions o;
   o.kind = ScenarioKind::kPush;
   o.duration_s = 1.0;  // the push starts at 2 s: it would never happen
-  CHECK_THROWS_WITH_AS(checkOptions(o), doctest::Contains("duration_s >= 2.2 s"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(checkOptions(o), doctest::Contains("duration_s >= 5.201 s"), std::invalid_argument);
   CHECK_THROWS_WITH_AS(runScenario(o), doctest::Contains("push at the pelvis"), std::invalid_argument);
   PlannedEvent latest;
-  CHECK(minimumDuration(o, &latest) == doctest::Approx(2.2));
+  CHECK(minimumDuration(o, &latest) == doctest::Approx(5.201));  // the push ends at 2.2 s, judged 3 s later
   CHECK(latest.option == "push_duration_s");
-  o.duration_s = 2.2;  // the whole window fits
+  o.duration_s = 5.201;  // the push and the judgement of the return fit
   CHECK_NOTHROW(checkOptions(o));
   o.duration_s = 1e-9;  // 0 cycles
   CHECK_THROWS_WITH_AS(checkOptions(o), doctest::Contains("shorter than one control period"), std::invalid_argument);

@@ -76,7 +76,7 @@ out_arg=(--out o)
 refused "empty out" 2 "--out '': an empty folder name" --out ""
 
 # ---- item 3: a run too short for its planned events; shorter than a control period -----------
-refused "push duration 1" 2 "--duration 1: too short for push_front: its planned event 'push at the pelvis, 75 N for 0.2 s' (from 2 s to 2.2 s) would not happen; give --duration 2.2 or more" \
+refused "push duration 1" 2 "--duration 1: too short for push_front: its planned event 'the CoM's return to its set-point, judged 3 s after the push' (at 5.2 s) would not happen; give --duration 5.201 or more" \
   --scenario push --push-direction front --duration 1
 refused "duration 1e-9" 2 "--duration '1e-9': out of range; must be in [0.001, 86400] s" --scenario push --duration 1e-9
 refused "push-duration 1e-300" 2 "--push-duration '1e-300': out of range; must be in [0.001, 2] s" --scenario push --push-duration 1e-300
