@@ -142,7 +142,7 @@ TEST_CASE("GIVEN the golden F/T sample with a fault WHEN encoded THEN the bytes 
   CHECK(sensor::sensorKindOf(f) == static_cast<std::uint8_t>(sensor::SensorKind::kForceTorque));
 }
 
-TEST_CASE("GIVEN random samples WHEN encoded and decoded THEN they come back within half a wire step") {
+TEST_CASE("GIVEN random samples WHEN encoded and decoded THEN they come back within half a wire step and re-encode to the same bytes") {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int k = 0; k < 2000; ++k) {
@@ -175,6 +175,10 @@ TEST_CASE("GIVEN random samples WHEN encoded and decoded THEN they come back wit
           0.5 / sensor::kGyroPerRadS + 1e-12);
     CHECK((out.linear_acceleration_imu_m_s2 - in.linear_acceleration_imu_m_s2).cwiseAbs().maxCoeff() <=
           0.5 / sensor::kAccelPerMS2 + 1e-12);
+    // The decoder is strict: what it accepts re-encodes to the same bytes.
+    CanFrame again;
+    REQUIRE(sensor::encodeImu(out, bus, node, again) == EncodeStatus::kOk);
+    CHECK(std::memcmp(again.data, f.data, sensor::kSensorLength) == 0);
 
     sensor::ForceTorqueFrameData w;
     w.header.counter = static_cast<std::uint8_t>(k);
@@ -184,6 +188,9 @@ TEST_CASE("GIVEN random samples WHEN encoded and decoded THEN they come back wit
     REQUIRE(sensor::decodeForceTorque(f, bus, node, wo) == DecodeStatus::kOk);
     for (int i = 0; i < 6; ++i)
       CHECK(std::fabs(wo.wrench_sensor[i] - w.wrench_sensor[i]) <= 0.5 / (i < 3 ? sensor::kForcePerN : sensor::kMomentPerNm) + 1e-12);
+    CanFrame again_ft;
+    REQUIRE(sensor::encodeForceTorque(wo, bus, node, again_ft) == EncodeStatus::kOk);
+    CHECK(std::memcmp(again_ft.data, f.data, sensor::kSensorLength) == 0);
   }
 }
 
