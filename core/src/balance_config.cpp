@@ -19,7 +19,9 @@ const char* describe(ConfigError error) {
     case ConfigError::kBadContact: return "contact parameters invalid (mu, torsion, CoP margin, normal force range)";
     case ConfigError::kBadSafety:
       return "safety: a threshold not positive or not finite, time_step_tolerance not in (0, 1), stuck_cycles 1 or "
-             "negative, an unknown stuck_channels bit, joint_torque_scale below 1, or min >= max joint temperature";
+             "negative, an unknown stuck_channels bit, joint_torque_scale below 1, min >= max joint temperature, or a "
+             "divergence threshold out of range (window_cycles not 0 or in [2, 64], swing_fraction not positive, "
+             "hold_cycles < 1)";
     case ConfigError::kBadTiming: return "control period, ramp or move duration not positive";
     case ConfigError::kBadLimits: return "torque limit scale, torque rate limit, contact threshold or a URDF effort limit not positive";
     case ConfigError::kBadWeights: return "QP weights not positive or QP configuration invalid";

@@ -24,6 +24,9 @@ wbc_add_core_test(test_wrench_distribution test_wrench_distribution.cpp)
 wbc_add_core_test(test_feedforward test_feedforward.cpp)
 wbc_add_core_test(test_balance_controller test_balance_controller.cpp alloc_counter.cpp)
 target_compile_options(test_balance_controller PRIVATE -include ${CMAKE_CURRENT_SOURCE_DIR}/eigen_assert_hook.hpp)
+# The divergence detector alone (issue 10 item 10): synthetic loads, thresholds, no allocation.
+wbc_add_core_test(test_divergence_monitor test_divergence_monitor.cpp alloc_counter.cpp)
+target_compile_options(test_divergence_monitor PRIVATE -include ${CMAKE_CURRENT_SOURCE_DIR}/eigen_assert_hook.hpp)
 
 # Dual-arm object task (issue 8): object frame and eq. (6)/(14), object model, compliances and
 # references, the dense Lambda~/mu~ feedforward check, the task inside the controller.

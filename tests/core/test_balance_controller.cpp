@@ -3,6 +3,7 @@
 // wrenches), the null-space torque leaves every task wrench alone, safety (bad sensors, falls,
 // limits), configuration errors, ramped runtime changes, and no allocation per step.
 #include <random>
+#include <vector>
 
 #include "alloc_counter.hpp"
 #include "balance_fixture.hpp"
@@ -592,6 +593,100 @@ TEST_CASE("GIVEN invalid freshness settings WHEN configured THEN each is refused
   CHECK(std::string(describe(ConfigError::kBadSafety)).find("stuck_cycles") != std::string::npos);
 }
 
+// ---- divergence detector in the safety stage (issue 10 item 10) ------------------------------
+
+namespace {
+/// The standing snapshot with the feet's measured vertical forces set to the given fractions
+/// of m g (left, right): what the F/T sensors read while the loads move.
+tl::Snapshot loadedSnapshot(const tl::RobotState& s, double left_fraction, double right_fraction) {
+  const double mg = syntheticModel().total_mass_kg * 9.81;
+  Vector6 F_left = Vector6::Zero(), F_right = Vector6::Zero();
+  F_left[2] = left_fraction * mg;
+  F_right[2] = right_fraction * mg;
+  return synthesizeSnapshot(s, F_left, F_right);
+}
+}  // namespace
+
+TEST_CASE("GIVEN a foot's measured force swinging 0.5 -> 1.3 m g every 10 ms WHEN stepped THEN kFlagDivergence rises and safe mode follows after hold_cycles") {
+  static Rig rig;
+  const tl::RobotState st = standingState();
+  const tl::Snapshot good = standingSnapshot(st), slammed = loadedSnapshot(st, 1.3, 0.5);
+  const tl::BalanceConfig c = testConfig();
+  REQUIRE(rig.activate(c, good) == Status::kOk);
+  for (int k = 0; k < 50; ++k) REQUIRE(rig.step(good) == Status::kOk);
+  int first_flag = -1, first_safe = -1;
+  for (int k = 0; k < 100 && first_safe < 0; ++k) {
+    const Status s = rig.step(((k / 10) % 2) ? good : slammed);
+    if (first_flag < 0 && (rig.status.fault_flags & kFlagDivergence)) first_flag = k;
+    if (s == Status::kSafeMode) first_safe = k;
+  }
+  REQUIRE(first_flag == 0);  // a 0.8 m g swing within one window: the first slammed snapshot
+  REQUIRE(first_safe >= 0);
+  CHECK(first_safe - first_flag == c.safety.divergence.hold_cycles - 1);
+  CHECK((rig.status.fault_flags & kFlagDivergence) != 0u);
+  CHECK((rig.status.fault_flags & kFlagFallDetected) == 0u);
+  CHECK(rig.ctrl.safeMode());
+  // Latched until a fresh activation, which starts quiet.
+  REQUIRE(rig.activate(c, good) == Status::kOk);
+  CHECK(rig.step(good) == Status::kOk);
+  CHECK((rig.status.fault_flags & kFlagDivergence) == 0u);
+}
+
+TEST_CASE("GIVEN the load stepped to one foot and held (a steady push), or shifted over 100 ms, WHEN stepped THEN the divergence flag stays down") {
+  static Rig rig;
+  const tl::RobotState st = standingState();
+  const tl::Snapshot good = standingSnapshot(st);
+  std::vector<tl::Snapshot> sequence;
+  // A step of 0.45 m g on each foot, held 0.5 s, and back.
+  for (int k = 0; k < 50; ++k) sequence.push_back(good);
+  for (int k = 0; k < 500; ++k) sequence.push_back(loadedSnapshot(st, 0.05, 0.95));
+  for (int k = 0; k < 200; ++k) sequence.push_back(good);
+  // The whole weight onto the right foot over 100 ms, held, and back over 100 ms.
+  for (int k = 0; k <= 100; ++k) sequence.push_back(loadedSnapshot(st, 0.5 - 0.005 * k, 0.5 + 0.005 * k));
+  for (int k = 0; k < 200; ++k) sequence.push_back(loadedSnapshot(st, 0.0, 1.0));
+  for (int k = 100; k >= 0; --k) sequence.push_back(loadedSnapshot(st, 0.5 - 0.005 * k, 0.5 + 0.005 * k));
+  REQUIRE(rig.activate(testConfig(), good) == Status::kOk);
+  std::uint32_t seen = 0;
+  for (const tl::Snapshot& x : sequence) {
+    (void)rig.step(x);
+    seen |= rig.status.fault_flags;
+  }
+  CHECK((seen & kFlagDivergence) == 0u);
+  CHECK_FALSE(rig.ctrl.safeMode());
+}
+
+TEST_CASE("GIVEN the divergence detector switched off WHEN a foot's force swings THEN no flag") {
+  static Rig rig;
+  const tl::RobotState st = standingState();
+  const tl::Snapshot good = standingSnapshot(st), slammed = loadedSnapshot(st, 1.3, 0.5);
+  tl::BalanceConfig c = testConfig();
+  c.safety.divergence.window_cycles = 0;
+  REQUIRE(rig.activate(c, good) == Status::kOk);
+  std::uint32_t seen = 0;
+  for (int k = 0; k < 100; ++k) {
+    (void)rig.step(((k / 10) % 2) ? good : slammed);
+    seen |= rig.status.fault_flags;
+  }
+  CHECK((seen & kFlagDivergence) == 0u);
+}
+
+TEST_CASE("GIVEN invalid divergence thresholds WHEN configured THEN each is refused with kBadSafety") {
+  static tl::BalanceController ctrl;
+  const auto refused = [&](auto&& change) {
+    tl::BalanceConfig c = tl::defaultBalanceConfig();
+    change(c.safety.divergence);
+    return ctrl.configure(toroModel(), c).error == ConfigError::kBadSafety;
+  };
+  CHECK(refused([](DivergenceConfig& d) { d.window_cycles = 1; }));
+  CHECK(refused([](DivergenceConfig& d) { d.window_cycles = DivergenceConfig::kMaxWindowCycles + 1; }));
+  CHECK(refused([](DivergenceConfig& d) { d.window_cycles = -2; }));
+  CHECK(refused([](DivergenceConfig& d) { d.swing_fraction = 0.0; }));
+  CHECK(refused([](DivergenceConfig& d) { d.swing_fraction = std::nan(""); }));
+  CHECK(refused([](DivergenceConfig& d) { d.hold_cycles = 0; }));
+  CHECK_FALSE(refused([](DivergenceConfig& d) { d.window_cycles = 0; }));  // 0 = off
+  CHECK(std::string(describe(ConfigError::kBadSafety)).find("divergence") != std::string::npos);
+}
+
 // ---- no-allocation coverage of every safety and fallback path (issue 10 item 15) -------------
 
 namespace {
@@ -632,7 +727,7 @@ TEST_CASE("GIVEN each fallback and safety path WHEN it runs under the allocation
     bool ends_in_safe_mode;
   };
   const tl::BalanceConfig plain = testConfig();
-  const std::array<Path, 10> paths = {{
+  const std::array<Path, 11> paths = {{
       {"QP iteration limit: fallback wrenches", &qp_budget, kFlagQpDegraded, false},
       {"torque clamp", &clamp, kFlagTorqueLimited, false},
       {"out-of-range joint: held, then safe mode", &plain, kFlagSensorOutOfRange, true},
@@ -643,7 +738,9 @@ TEST_CASE("GIVEN each fallback and safety path WHEN it runs under the allocation
       {"stuck sensor", &plain, kFlagSensorStuck, true},
       {"implausible joint torque", &plain, kFlagJointTorqueImplausible, true},
       {"joint over-temperature", &plain, kFlagJointTemperature, true},
+      {"divergence: a foot's measured force swings", &plain, kFlagDivergence, true},
   }};
+  const tl::Snapshot slammed = loadedSnapshot(s, 1.3, 0.5);
   // Path i's steps; every step's flags are or-ed into `seen` (plain integers: no allocation).
   std::uint32_t seen = 0;
   const auto step = [&](Status st) {
@@ -673,7 +770,10 @@ TEST_CASE("GIVEN each fallback and safety path WHEN it runs under the allocation
         break;
       case 7: for (int k = 0; k < stuck_n + 2; ++k) step(rig.stepFrozen()); break;
       case 8: for (int k = 0; k < 3; ++k) step(rig.step(torque)); break;
-      default: for (int k = 0; k < 3; ++k) step(rig.step(hot)); break;
+      case 9: for (int k = 0; k < 3; ++k) step(rig.step(hot)); break;
+      default:
+        for (int k = 0; k < 4; ++k) step(rig.step(slammed));
+        break;
     }
   };
   for (std::size_t i = 0; i < paths.size(); ++i) {

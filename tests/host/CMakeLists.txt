@@ -110,6 +110,23 @@ if(TARGET wbc_scenarios)
 endif()
 # ---- END test_scenarios --------------------------------------------------------------------
 
+# ---- BEGIN test_divergence (host-sim; owner: controller) -----------------------------------
+# The divergence detector in closed loop: sensor latency of 20, 30 and 50 cycles must reach safe
+# mode through kFlagDivergence within 100 ms of the onset; the balancing scenarios must never
+# raise it. ~70 s in host-release; under the sanitizers only the smoke run.
+if(TARGET wbc_scenarios)
+  add_executable(test_divergence test_divergence.cpp ../core/doctest_main.cpp)
+  target_link_libraries(test_divergence PRIVATE wbc_scenarios)
+  target_compile_options(test_divergence PRIVATE -Wall -Wextra -Werror)
+  if(WBC_SANITIZE)
+    add_test(NAME test_divergence COMMAND test_divergence "--test-case=smoke*")
+  else()
+    add_test(NAME test_divergence COMMAND test_divergence)
+  endif()
+  set_tests_properties(test_divergence PROPERTIES LABELS "host;simbody;scenario" TIMEOUT 1200)
+endif()
+# ---- END test_divergence -------------------------------------------------------------------
+
 # urdfdom's parser leaks a little (inside liburdfdom_model); keep LeakSanitizer on for our code.
 get_property(wbc_host_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${wbc_host_tests} PROPERTIES

@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "wbc/core/control/compliance.hpp"
+#include "wbc/core/control/divergence_monitor.hpp"
 #include "wbc/core/control/dual_arm_config.hpp"
 #include "wbc/core/model.hpp"
 #include "wbc/core/qp/active_set_qp.hpp"
@@ -80,6 +81,10 @@ struct SafetyConfig {
   double joint_torque_scale = 2.0;
   double max_joint_temperature_degC = 90.0;   ///< a joint reporting more: over-temperature
   double min_joint_temperature_degC = -20.0;  ///< a joint reporting less: broken sensor
+  // ---- divergence (divergence_monitor.hpp; kFlagDivergence, then safe mode) ----------------
+  /// A balancing foot's measured force swinging by more than swing_fraction x m g within
+  /// window_cycles: the loop is oscillating (sensor latency, a too stiff gain).
+  DivergenceConfig divergence;
 };
 
 /// Weights of the wrench distribution QP (controller-spec): |Ad^T F - W|_Q^2 + |F - F_ref|_R^2.
@@ -255,7 +260,8 @@ ConfigCheck validateConfig(const Model<NJ, NF>& model, const BalanceConfig<NJ, N
   if (!positive(s.time_step_tolerance) || s.time_step_tolerance >= 1.0 || s.stuck_cycles < 0 || s.stuck_cycles == 1 ||
       (s.stuck_channels & ~static_cast<std::uint32_t>(kStuckAllChannels)) != 0u || !std::isfinite(s.joint_torque_scale) ||
       s.joint_torque_scale < 1.0 || !std::isfinite(s.max_joint_temperature_degC) ||
-      !std::isfinite(s.min_joint_temperature_degC) || s.min_joint_temperature_degC >= s.max_joint_temperature_degC)
+      !std::isfinite(s.min_joint_temperature_degC) || s.min_joint_temperature_degC >= s.max_joint_temperature_degC ||
+      !isValid(s.divergence))
     return {ConfigError::kBadSafety, -1};
   if (!positive(c.control_period_s) || !positive(c.gain_ramp_s) || !positive(c.setpoint_move_s))
     return {ConfigError::kBadTiming, -1};

@@ -5,7 +5,7 @@
 ///   1 sensors -> 2 state estimate -> 3 dynamics (eqs. 1-2) -> 4 transforms T, T~ ([J; Z] LU)
 ///   -> 5 compliances (eq. 8) -> 7 object + coupling compliances and eq. (14) (dual_arm.hpp)
 ///   -> 6 feedforward (eqs. 12-13) -> 8 wrench distribution QP (eq. 12) -> 9 torques (eq. 13)
-///   + null space -> 10 fall detector and limits gate -> 11 command.
+///   + null space -> 10 fall and divergence detectors, limits gate -> 11 command.
 /// Sign convention: every end-effector wrench F is the wrench the environment applies to the
 /// robot (feet: the ground reaction, f_z > 0 up; hands: what the object applies), and
 /// tau = tau_ff - J^T F (eq. 13) with J the CoM-coordinate joint Jacobians of eq. (2). The
@@ -30,6 +30,7 @@
 #include "wbc/core/control/balance_config.hpp"
 #include "wbc/core/control/balance_telemetry.hpp"
 #include "wbc/core/control/compliance.hpp"
+#include "wbc/core/control/divergence_monitor.hpp"
 #include "wbc/core/control/dual_arm.hpp"
 #include "wbc/core/control/feedforward.hpp"
 #include "wbc/core/control/input_freshness.hpp"
@@ -117,6 +118,8 @@ class BalanceController {
     freshness_.reset(first);  // the activation snapshot is the first reference
     held_cycles_ = 0;
     fall_cycles_ = 0;
+    divergence_cycles_ = 0;
+    resetDivergence(divergence_);
     safe_mode_ = false;
     time_s_ = 0.0;
     cycle_ = 0;
@@ -510,7 +513,8 @@ class BalanceController {
     return tau;
   }
 
-  /// 10. Fall detector (tilt, or the CoM projection outside the stance support), then the
+  /// 10. Fall detector (tilt, or the CoM projection outside the stance support), the
+  /// divergence detector (the feet's measured force swings, divergence_monitor.hpp), then the
   /// limits gate. false: the latched safe mode takes over.
   bool gate(VectorN<NJ>& tau) {
     Cycle& c = cyc_;
@@ -525,6 +529,9 @@ class BalanceController {
       safe_mode_ = true;
       c.flags |= kFlagFallDetected;
     }
+    if (divergenceDetected()) c.flags |= kFlagDivergence;
+    divergence_cycles_ = (c.flags & kFlagDivergence) ? divergence_cycles_ + 1 : 0;
+    if (divergence_cycles_ >= config_.safety.divergence.hold_cycles) safe_mode_ = true;
     if (!tau.allFinite()) {
       safe_mode_ = true;
       c.flags |= kFlagSensorNonFinite;
@@ -533,6 +540,23 @@ class BalanceController {
     c.flags |= applyTorqueLimits<NJ>(tau, tau_last_, torque_limit_, config_.torque_rate_limit_Nm_s * config_.control_period_s);
     tau_last_ = tau;
     return true;
+  }
+
+  /// The divergence detector (divergence_monitor.hpp) on the force magnitudes of the F/T
+  /// sensors of the balancing end-effectors in this cycle's snapshot; true once it has tripped.
+  bool divergenceDetected() {
+    std::array<double, NFT> force_N{};
+    std::array<bool, NFT> watched{};
+    for (int i = 0; i < NE; ++i) {
+      const auto ii = static_cast<std::size_t>(i);
+      const int ft = config_.end_effectors[ii].force_torque_sensor;
+      if (ft < 0 || role_[ii] != EndEffectorRole::kBalancing) continue;
+      const auto k = static_cast<std::size_t>(ft);
+      force_N[k] = last_good_.force_torque[k].wrench_sensor.template head<3>().norm();
+      watched[k] = true;
+    }
+    const double weight_N = model_->total_mass_kg * kGravity_m_s2;
+    return updateDivergence<NFT>(config_.safety.divergence, divergence_, force_N, watched, weight_N) == DivergenceStatus::kDiverged;
   }
 
   /// 11. The command.
@@ -733,7 +757,8 @@ class BalanceController {
   VectorN<NJ> tau_last_ = VectorN<NJ>::Zero();
   Snapshot last_good_{};
   FreshnessMonitor<NJ, NFT> freshness_{};
-  int held_cycles_ = 0, fall_cycles_ = 0;
+  int held_cycles_ = 0, fall_cycles_ = 0, divergence_cycles_ = 0;
+  DivergenceState<NFT> divergence_{};
   double time_s_ = 0.0;
   std::uint32_t cycle_ = 0;
   // references

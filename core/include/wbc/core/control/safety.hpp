@@ -41,6 +41,9 @@ enum ControllerFlag : std::uint32_t {
   kFlagSensorStuck = 1u << 23,           ///< a watched channel bit-identical for stuck_cycles snapshots
   kFlagJointTorqueImplausible = 1u << 24,  ///< |measured joint torque| beyond scale x URDF effort
   kFlagJointTemperature = 1u << 25,      ///< a joint temperature outside its limits, or not finite
+  /// latched: a balancing foot's measured force swung by more than swing_fraction x m g
+  /// within window_cycles (divergence_monitor.hpp); safe mode after divergence.hold_cycles
+  kFlagDivergence = 1u << 26,
 };
 
 /// Every flag that makes a snapshot unusable (it is replaced by the last good one, then safe mode).
