@@ -125,7 +125,9 @@ void disableDetector(wbc::toro_like::BalanceConfig& c) { c.safety.divergence.win
 /// GIVEN a fault that makes the loop oscillate: with the detector off the oscillation develops
 /// (the truth leaves the static band); with it on, safe mode through kFlagDivergence within
 /// 100 ms of that onset.
-void checkReaction(const char* name, ScenarioOptions o) {
+/// min_trip_s: safe mode must not come before this (a latency fault leaves the first 0.3 s
+/// quiet: an earlier trip would be a false alarm).
+void checkReaction(const char* name, ScenarioOptions o, double min_trip_s = 0.3) {
   INFO(std::string(name));
   o.kind = ScenarioKind::kStand;
   o.duration_s = 3.0;
@@ -157,7 +159,7 @@ void checkReaction(const char* name, ScenarioOptions o) {
               t_off.t[static_cast<std::size_t>(ref)], tr.t[static_cast<std::size_t>(safe)], 1e3 * reaction_s, qd_before);
   CHECK(reaction_s <= 0.100);
   // Not a false alarm before anything moved: the detector acts after the fault's first swing.
-  CHECK(tr.t[static_cast<std::size_t>(safe)] > 0.3);
+  CHECK(tr.t[static_cast<std::size_t>(safe)] > min_trip_s);
 }
 
 }  // namespace
@@ -223,4 +225,17 @@ TEST_CASE("smoke: GIVEN the robot standing without a fault WHEN it runs for 0.3 
   REQUIRE(tr.t.size() >= 290);
   CHECK_FALSE(everFlagged(tr, control::kFlagDivergence));
   CHECK_FALSE(r.safe_mode);
+}
+
+TEST_CASE("GIVEN a gain fault: the CoM and hip dampings 30x too high WHEN standing THEN safe mode through kFlagDivergence within 100 ms of the onset") {
+  // 30 x D (a units slip: N s/m entered as N s/cm is 100 x) makes the discrete loop with the
+  // estimator's velocity filter unstable from the first cycles: the measured foot forces swing
+  // by more than 0.6 m g within ~20 ms, the true force leaves its band at ~0.16 s without the
+  // detector. (5-50 x the stiffnesses stays stable: there is nothing to detect.)
+  ScenarioOptions o;
+  o.tune_controller = [](wbc::toro_like::BalanceConfig& c) {
+    c.gains.com_hip.damping_translational_Ns_m *= 30.0;
+    c.gains.com_hip.damping_rotational_Nms_rad *= 30.0;
+  };
+  checkReaction("damping x30", o, 0.010);  // after the 2-cycle hold of a real swing, not at activation
 }
