@@ -65,8 +65,16 @@ if(TARGET wbc_simbody_plant)
   target_compile_definitions(test_simbody_plant PRIVATE
     WBC_TORO_URDF="${PROJECT_SOURCE_DIR}/models/toro_like.urdf")
   target_compile_options(test_simbody_plant PRIVATE -Wall -Wextra -Werror)
-  add_test(NAME test_simbody_plant COMMAND test_simbody_plant)
-  # ~25 s in host-release; ~400 s in host-debug (ASan + UBSan at -O0, ~40 s simulated).
+  # ~35 s in host-release. Under the sanitizers (-O0, ~10x slower: ~300 s) the three long
+  # simulations (the stiff-hold stand, the pelvis force, friction: 27 of the 35 s) run in
+  # release only; the other 11 cases (conventions, modes, ZOH, latency, noise, bad input, HAL)
+  # run under ASan and UBSan too.
+  if(WBC_SANITIZE)
+    add_test(NAME test_simbody_plant COMMAND test_simbody_plant
+             "--test-case-exclude=standing under a stiff*,an external force on the pelvis*,friction: below the limit*")
+  else()
+    add_test(NAME test_simbody_plant COMMAND test_simbody_plant)
+  endif()
   set_tests_properties(test_simbody_plant PROPERTIES LABELS "host;simbody" TIMEOUT 1500)
 endif()
 # ---- END test_simbody_plant ----------------------------------------------------------------
