@@ -165,14 +165,11 @@ struct ScenarioResult {
 /// set-point 3 s after the push. (The plant's contact is the soles only: "no other contact"
 /// cannot be violated there; a fall is caught by the base height and tilt.)
 inline constexpr double kMaxSoleSlipM = 5e-3, kMaxSoleTiltRad = 0.02, kComRecoveryM = 5e-3, kComRecoveryS = 3.0;
-inline bool pushSurvived(const ScenarioResult& r) {
-  return !r.fell && !r.safe_mode && r.sole_slip_max_m <= kMaxSoleSlipM && r.sole_tilt_max_rad <= kMaxSoleTiltRad &&
-         r.com_recovery_judged && r.com_recovery_error_m <= kComRecoveryM;
-}
+/// Why a push was not survived ("" if it was): the criteria, in one place.
+std::string pushVerdict(const ScenarioResult& r);
+inline bool pushSurvived(const ScenarioResult& r) { return pushVerdict(r).empty(); }
 /// The push force's direction in W ("from the front" pushes towards -x).
 Eigen::Vector3d pushDirectionVector(PushDirection d);
-/// Why a push was not survived ("" if it was).
-std::string pushVerdict(const ScenarioResult& r);
 
 /// Thrown by runScenario when the plant's URDF is rejected (invalid masses, inertias, ...) or
 /// is not the robot compiled into the controller and no deliberate difference is declared.
