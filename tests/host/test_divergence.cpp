@@ -20,6 +20,7 @@
 #include <unistd.h>
 #include <vector>
 
+#include "csv_log.hpp"
 #include "scenario.hpp"
 #include "wbc/core/control/safety.hpp"
 
@@ -43,37 +44,12 @@ std::string tempCsv(const std::string& tag) {
 
 Trace readTrace(const std::string& path) {
   Trace tr;
-  std::ifstream f(path);
-  REQUIRE_MESSAGE(f.good(), "cannot read " << path);
-  std::string line;
-  std::getline(f, line);
-  std::vector<std::string> header;
-  {
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) header.push_back(cell);
-  }
-  const auto column = [&](const char* name) {
-    for (std::size_t i = 0; i < header.size(); ++i)
-      if (header[i] == name) return i;
-    FAIL("no column " << name << " in " << path);
-    return std::size_t{0};
-  };
-  const std::size_t ct = column("t"), cl = column("fz_left"), cr = column("fz_right"), cf = column("flags"),
-                    cq = column("qd_max");
-  std::vector<std::string> cells;
-  while (std::getline(f, line)) {
-    cells.clear();
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) cells.push_back(cell);
-    if (cells.size() < header.size()) continue;
-    tr.t.push_back(std::stod(cells[ct]));
-    tr.fz_left.push_back(std::stod(cells[cl]));
-    tr.fz_right.push_back(std::stod(cells[cr]));
-    tr.qd_max.push_back(std::stod(cells[cq]));
-    tr.flags.push_back(static_cast<std::uint32_t>(std::stoul(cells[cf])));
-  }
+  const wbc::test::CsvLog log = wbc::test::readCsvLog(path);
+  tr.t = log["t"];
+  tr.fz_left = log["fz_left"];
+  tr.fz_right = log["fz_right"];
+  tr.qd_max = log["qd_max"];
+  for (const double f : log["flags"]) tr.flags.push_back(static_cast<std::uint32_t>(f));  // integers < 2^32: exact in a double
   if (std::getenv("WBC_TEST_KEEP_CSV") == nullptr) std::remove(path.c_str());
   return tr;
 }

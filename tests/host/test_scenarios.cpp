@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "csv_log.hpp"
 #include "scenario.hpp"
 #include "simbody_plant.hpp"
 
@@ -245,29 +246,6 @@ TEST_CASE("GIVEN a CoM sway and an object trajectory at once WHEN both are track
   CHECK(r.com_error_max_m < kCombinedComBound_m);
 }
 
-namespace {
-/// The columns of a CSV log by name (every field numeric).
-std::vector<std::vector<double>> readLog(const std::string& path, std::vector<std::string>& names) {
-  std::ifstream f(path);
-  std::string line, cell;
-  std::getline(f, line);
-  std::stringstream h(line);
-  while (std::getline(h, cell, ',')) names.push_back(cell);
-  std::vector<std::vector<double>> cols(names.size());
-  while (std::getline(f, line)) {
-    std::stringstream r(line);
-    for (std::size_t i = 0; i < names.size() && std::getline(r, cell, ','); ++i) cols[i].push_back(std::stod(cell));
-  }
-  return cols;
-}
-std::size_t column(const std::vector<std::string>& names, const std::string& n) {
-  for (std::size_t i = 0; i < names.size(); ++i)
-    if (names[i] == n) return i;
-  FAIL("no column " << n);
-  return 0;
-}
-}  // namespace
-
 TEST_CASE("smoke: GIVEN the bar in the hands WHEN the dual-arm task takes it and lifts it THEN it is held, the robot balances, and the log carries the true hand wrenches") {
   ScenarioOptions o;
   o.kind = ScenarioKind::kExpB;
@@ -280,11 +258,10 @@ TEST_CASE("smoke: GIVEN the bar in the hands WHEN the dual-arm task takes it and
   CHECK(r.object.present);
   // Ground truth, independent of the controller: held still, the hands carry the bar's weight
   // (1 kg rod + 4 kg payload); the object pushes each hand down (wrench of the object on the hand).
-  std::vector<std::string> n;
-  const auto c = readLog(o.csv_path, n);
-  const auto &t = c[column(n, "t")], &fzr = c[column(n, "hand_r_fz")], &fzl = c[column(n, "hand_l_fz")];
-  const auto &fzr_old = c[column(n, "hand_fz_right")], &rot_err = c[column(n, "obj_rot_err")];
-  const auto& rx = c[column(n, "obj_rx")];
+  const wbc::test::CsvLog c = wbc::test::readCsvLog(o.csv_path);
+  const auto &t = c["t"], &fzr = c["hand_r_fz"], &fzl = c["hand_l_fz"];
+  const auto &fzr_old = c["hand_fz_right"], &rot_err = c["obj_rot_err"];
+  const auto& rx = c["obj_rx"];
   double sum = 0.0, rot_max = 0.0, rx_abs = 0.0;
   int k = 0;
   for (std::size_t i = 0; i < t.size(); ++i) {
