@@ -12,15 +12,17 @@ target_compile_options(wbc_can_protocol PRIVATE ${WBC_CORE_FLAGS})
 
 add_library(wbc_drivers STATIC
   src/socketcan.cpp
+  src/can_broker.cpp
   src/bus_restarter.cpp
+  src/lockstep_clock.cpp
   src/joint_emulator.cpp)
 target_include_directories(wbc_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(Threads REQUIRED)
 target_link_libraries(wbc_drivers PUBLIC wbc_can_protocol wbc_hal Threads::Threads)
 target_compile_options(wbc_drivers PRIVATE ${WBC_CORE_FLAGS})
 
-# Executables: the board firmware and the stand-alone joint emulator (host tools: exceptions
-# off as well, they share the real-time code paths).
+# Executables: the board firmware, the stand-alone joint emulator and the CAN socket broker
+# (host tools: exceptions off as well, they share the real-time code paths).
 add_executable(wbc_board apps/wbc_board.cpp)
 target_link_libraries(wbc_board PRIVATE wbc_drivers wbc_hal wbc_core)
 target_compile_options(wbc_board PRIVATE ${WBC_CORE_FLAGS})
@@ -29,3 +31,8 @@ add_executable(wbc_joint_emulator apps/wbc_joint_emulator.cpp)
 target_link_libraries(wbc_joint_emulator PRIVATE wbc_drivers)
 target_compile_options(wbc_joint_emulator PRIVATE ${WBC_CORE_FLAGS})
 
+# The CAN socket broker: opens CAN sockets for a process that cannot (the aarch64 wbc_board
+# under qemu-user, whose syscall layer refuses the SOL_CAN_RAW options): can_broker.hpp.
+add_executable(wbc_can_broker apps/wbc_can_broker.cpp)
+target_link_libraries(wbc_can_broker PRIVATE wbc_drivers)
+target_compile_options(wbc_can_broker PRIVATE ${WBC_CORE_FLAGS})

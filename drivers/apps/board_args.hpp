@@ -13,10 +13,17 @@ namespace wbc::apps {
 
 inline constexpr int kBoardBuses = 4;  ///< the TORO-like robot's joint buses (toroLikeDriverConfig)
 
+enum class BoardClock : std::uint8_t {
+  kMonotonic = 0,  ///< the board's timer (CLOCK_MONOTONIC, absolute deadlines)
+  kLockstep = 1,   ///< the simulation bridge's time frames (drivers/lockstep_clock.hpp)
+};
+
 struct BoardOptions {
   char ifaces[kBoardBuses][kNameCapacity] = {};
   hal::RtLoopConfig loop{};
   board::HoldConfig hold{};
+  BoardClock clock = BoardClock::kMonotonic;
+  std::uint64_t lockstep_timeout_ms = 5000;
   board::Mission mission{};
   char control_path[108] = {};  ///< the control FIFO ("" = none)
   bool budget = false;          ///< print the cycle budget histograms
@@ -37,8 +44,13 @@ inline const char* boardUsage() {
          "  --max-overruns N           give up after more than N overruns in a row, 0..1000000000 (0: never)\n"
          "  --startup-timeout-cycles N damping if the nodes are not all healthy after N cycles, 1..100000000\n"
          "                             (default 2000)\n"
-         "  --at MS:COMMAND[:ARGS]     a timed command, MS ms after the loop started; repeatable, up to 32.\n"
-         "                             COMMAND is one of balance, damp, reenable, stop, approach, com:DX,DY,DZ,T,\n"
+         "  --clock monotonic|lockstep the loop's clock: the board's timer (default), or the simulation bridge's\n"
+         "                             time frames on the joint buses (wbc_sim_bridge --mode lockstep)\n"
+         "  --lockstep-timeout-ms MS   lockstep: run a cycle anyway after MS ms without bridge time, 1..600000\n"
+         "                             (default 5000; the drivers then report the nodes stale: damping)\n"
+         "  --at MS:COMMAND[:ARGS]     a timed command, when the clock reads MS ms (lockstep: the bridge's time;\n"
+         "                             timer: since the loop started); repeatable, up to 32. COMMAND is one of\n"
+         "                             balance, damp, reenable, stop, approach, com:DX,DY,DZ,T,\n"
          "                             object:DX,DY,DZ,T, loadshare:GAMMA,T, release:OX,OY,OZ,T,\n"
          "                             grasp:M,CX,CY,CZ,IXX,IYY,IZZ,IXY,IXZ,IYZ,T (m, kg, kg m^2, s; W axes)\n"
          "  --control PATH             a control FIFO (created if missing): one command per line, balance, damp,\n"
@@ -138,8 +150,8 @@ inline ArgsStatus parseBoardArgs(int argc, char** argv, BoardOptions& opt, ArgsM
   auto is_flag = [](const char* a) { return std::strcmp(a, "--lock-memory") == 0 || std::strcmp(a, "--budget") == 0; };
   auto is_option = [](const char* a) {
     const char* known[] = {"--ifaces", "--cycles", "--period-us", "--fifo", "--cpu", "--kp", "--kd",
-                           "--auto-reenable-cycles", "--max-overruns", "--startup-timeout-cycles", "--at",
-                           "--control"};
+                           "--auto-reenable-cycles", "--max-overruns", "--startup-timeout-cycles", "--clock",
+                           "--lockstep-timeout-ms", "--at", "--control"};
     for (const char* k : known)
       if (std::strcmp(a, k) == 0) return true;
     return false;
@@ -151,6 +163,16 @@ inline ArgsStatus parseBoardArgs(int argc, char** argv, BoardOptions& opt, ArgsM
       opt.loop.lock_memory = true;
     } else if (std::strcmp(a, "--budget") == 0) {
       opt.budget = true;
+    } else if (std::strcmp(a, "--clock") == 0) {
+      if (std::strcmp(v, "monotonic") == 0) opt.clock = BoardClock::kMonotonic;
+      else if (std::strcmp(v, "lockstep") == 0) opt.clock = BoardClock::kLockstep;
+      else {
+        msg.set("--clock '%s': must be monotonic or lockstep", v);
+        return false;
+      }
+    } else if (std::strcmp(a, "--lockstep-timeout-ms") == 0) {
+      if (!parseInteger(a, v, 1, 600'000, "ms", n, msg)) return false;
+      opt.lockstep_timeout_ms = static_cast<std::uint64_t>(n);
     } else if (std::strcmp(a, "--startup-timeout-cycles") == 0) {
       if (!parseInteger(a, v, 1, 100'000'000LL, "cycles", n, msg)) return false;
       opt.hold.startup_timeout_cycles = static_cast<int>(n);

@@ -1,7 +1,7 @@
 // wbc_board: the board firmware. The Linux real-time loop (hal::runLoop) at 1 kHz around the
 // core's balancing controller, through the HAL: the SocketCAN joint driver (4 buses), the IMU
-// and foot F/T drivers on the same buses, and the board's timer (hal::MonotonicClock). The
-// start-up sequence (board_firmware.hpp,
+// and foot F/T drivers on the same buses, and a clock -- the board's timer, or the simulation
+// bridge's time in lockstep (--clock lockstep). The start-up sequence (board_firmware.hpp,
 // docs/firmware.md): configure, every node present and healthy, hold (board::HoldController),
 // balance on the operator's command, damping on any fault. Commands come from the command line
 // (--at MS:COMMAND) or a control FIFO (--control PATH). Prints the events as they happen and a
@@ -9,14 +9,15 @@
 //
 //   wbc_board [--ifaces can0,can1,can2,can3] [--cycles N] [--period-us 1000] [--fifo PRIO]
 //             [--cpu N] [--lock-memory] [--kp 40] [--kd 2] [--auto-reenable-cycles N]
-//             [--max-overruns N] [--startup-timeout-cycles N] [--at MS:COMMAND[:ARGS]]...
-//             [--control PATH] [--budget]
+//             [--max-overruns N] [--startup-timeout-cycles N] [--clock monotonic|lockstep]
+//             [--lockstep-timeout-ms MS] [--at MS:COMMAND[:ARGS]]... [--control PATH] [--budget]
 //
 // Options, their ranges and the exit codes: board_args.hpp (and docs/errors.md). Every bad
 // option is named with its valid range before anything is opened.
 //
 // Exit status: 0 the run ended (cycles done, "stop", SIGINT/SIGTERM) or --help, 1 a driver
-// could not be configured or activated (or the controller configuration), 2 bad arguments, 3 the joint driver went to its error state, 4 the loop gave up on
+// could not be configured or activated (or the controller configuration, or no bridge time in
+// lockstep), 2 bad arguments, 3 the joint driver went to its error state, 4 the loop gave up on
 // missed deadlines.
 #include <fcntl.h>
 #include <net/if.h>
@@ -35,6 +36,7 @@
 #include "board_firmware.hpp"
 #include "wbc/drivers/can_joint_driver.hpp"
 #include "wbc/drivers/can_sensor_drivers.hpp"
+#include "wbc/drivers/lockstep_clock.hpp"
 #include "wbc/hal/rt_loop.hpp"
 #include "wbc/robots/toro_like_balance.hpp"
 
@@ -48,11 +50,12 @@ using wbc::board::BoardFirmware;
 std::atomic<bool> g_stop{false};
 extern "C" void onSignal(int) { g_stop.store(true); }
 
-/// The loop's clock seen from the firmware: the time since the loop started.
+/// The loop's clock seen from the firmware: the bridge's time in lockstep (absolute, shared
+/// with the bridge), the time since the loop started on the board's timer.
 class BoardTask final : public wbc::hal::CycleTask {
  public:
-  BoardTask(BoardFirmware& fw, Driver& joints, wbc::drivers::CanImuDriver& imu, FtDriver& ft)
-      : fw_(fw), joints_(joints), imu_(imu), ft_(ft) {}
+  BoardTask(BoardFirmware& fw, Driver& joints, wbc::drivers::CanImuDriver& imu, FtDriver& ft, std::uint64_t origin_ns)
+      : fw_(fw), joints_(joints), imu_(imu), ft_(ft), origin_ns_(origin_ns) {}
   bool cycle(std::uint64_t now_ns, std::uint64_t cycle) override {
     if (origin_ns_ == kFirstCycle) origin_ns_ = now_ns;
     return fw_.cycle(now_ns - origin_ns_, cycle, joints_, imu_, ft_);
@@ -64,7 +67,7 @@ class BoardTask final : public wbc::hal::CycleTask {
   Driver& joints_;
   wbc::drivers::CanImuDriver& imu_;
   FtDriver& ft_;
-  std::uint64_t origin_ns_ = kFirstCycle;
+  std::uint64_t origin_ns_;
 };
 
 void printEvents(BoardFirmware& fw) {
@@ -147,8 +150,9 @@ int main(int argc, char** argv) {
       return 2;
   }
   wbc::hal::RtLoopConfig& loop = opt.loop;
+  const bool lockstep = opt.clock == wbc::apps::BoardClock::kLockstep;
 
-  // ---- configure: the model, the controller, the drivers ---------------------------------------
+  // ---- configure: the model, the controller, the drivers, the clock --------------------------
   static tl::Model model;
   const wbc::ModelBuildResult built = tl::buildModel(model);
   if (!built.ok()) {
@@ -191,8 +195,31 @@ int main(int argc, char** argv) {
     }
   }
 
+  wbc::drivers::LockstepClockConfig lc;
+  lc.num_buses = 4;
+  for (int b = 0; b < 4; ++b) std::strncpy(lc.interfaces[static_cast<std::size_t>(b)], names[b], wbc::drivers::kInterfaceNameCapacity - 1);
+  lc.timeout_ns = opt.lockstep_timeout_ms * 1'000'000u;
+  static wbc::drivers::CanLockstepClock lockstep_clock(lc);
   wbc::hal::MonotonicClock monotonic;
-  firmware.setStopwatch(&monotonic);  // the cycle budget (read, control, write) in wall time
+  wbc::hal::Clock* clock = &monotonic;
+  if (lockstep) {
+    const wbc::hal::HalStatus s = lockstep_clock.configure();
+    if (s != wbc::hal::HalStatus::kOk) {
+      std::fprintf(stderr, "wbc_board: lockstep clock on %s,%s,%s,%s: %s\n", names[0], names[1], names[2], names[3],
+                   wbc::hal::describe(s));
+      return 1;
+    }
+    std::fprintf(stderr, "wbc_board: lockstep: waiting for the bridge's time frames on %s,%s,%s,%s\n", names[0], names[1],
+                 names[2], names[3]);
+    if (!lockstep_clock.waitForFirstTick(lc.timeout_ns * 4)) {
+      std::fprintf(stderr, "wbc_board: lockstep: no time frame from the bridge within %llu ms (is wbc_sim_bridge running?)\n",
+                   static_cast<unsigned long long>(opt.lockstep_timeout_ms * 4));
+      return 1;
+    }
+    std::fprintf(stderr, "wbc_board: lockstep: bridge time %.3f s\n", static_cast<double>(lockstep_clock.nowNs()) * 1e-9);
+    clock = &lockstep_clock;
+  }
+  firmware.setStopwatch(&monotonic);  // the cycle budget is wall time, whatever the loop's clock
 
   wbc::hal::RtPrepareReport rt;
   const wbc::hal::HalStatus rt_status = wbc::hal::prepareRealtimeThread(loop, &rt);
@@ -223,11 +250,11 @@ int main(int argc, char** argv) {
 
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
-  static BoardTask task(firmware, driver, imu, ft);
+  static BoardTask task(firmware, driver, imu, ft, lockstep ? 0 : BoardTask::kFirstCycle);
   static wbc::hal::RtLoopStats stats;
-  const std::uint64_t sys0 = driver.syscalls() + imu.syscalls() + ft.syscalls();
-  const wbc::hal::HalStatus loop_status = wbc::hal::runLoop(monotonic, loop, task, stats, &g_stop);
-  const std::uint64_t sys1 = driver.syscalls() + imu.syscalls() + ft.syscalls();
+  const std::uint64_t sys0 = driver.syscalls() + imu.syscalls() + ft.syscalls() + (lockstep ? lockstep_clock.syscalls() : 0);
+  const wbc::hal::HalStatus loop_status = wbc::hal::runLoop(*clock, loop, task, stats, &g_stop);
+  const std::uint64_t sys1 = driver.syscalls() + imu.syscalls() + ft.syscalls() + (lockstep ? lockstep_clock.syscalls() : 0);
   if (loop_status == wbc::hal::HalStatus::kDeadlineMissed)
     std::fprintf(stderr, "wbc_board: %s (more than %llu in a row); deactivating the driver (damping)\n",
                  wbc::hal::describe(loop_status), static_cast<unsigned long long>(loop.max_consecutive_overruns));
@@ -245,6 +272,7 @@ int main(int argc, char** argv) {
   const auto sf = ft.engine().totalCounters();
   const char* legacy_mode[] = {"waiting", "holding", "balancing", "damping"};
   std::printf("model_joints=%d\n", tl::kNumJoints);
+  std::printf("clock=%s\n", lockstep ? "lockstep" : "monotonic");
   std::printf("cycles=%llu\noverruns=%llu\nskipped_deadlines=%llu\nmax_consecutive_overruns=%llu\n",
               static_cast<unsigned long long>(stats.cycles), static_cast<unsigned long long>(stats.overruns),
               static_cast<unsigned long long>(stats.skipped_deadlines),
@@ -297,6 +325,12 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(b.babbling_events), static_cast<unsigned long long>(b.babbling_foreign_events),
               static_cast<unsigned long long>(b.restarts_requested),
               static_cast<unsigned long long>(driver.ioCounters().restart_requests_failed));
+  if (lockstep) {
+    const auto& lk = lockstep_clock.counters();
+    std::printf("lockstep_ticks=%llu\nlockstep_rejected=%llu\nlockstep_timeouts=%llu\n",
+                static_cast<unsigned long long>(lk.ticks), static_cast<unsigned long long>(lk.rejected),
+                static_cast<unsigned long long>(lk.timeouts));
+  }
   std::printf("events_dropped=%u\n", firmware.events().dropped());
   std::printf("syscalls_per_cycle=%.2f\n", stats.cycles == 0 ? 0.0 : static_cast<double>(sys1 - sys0) / static_cast<double>(stats.cycles));
   const wbc::board::CycleBudget& bud = firmware.budget();

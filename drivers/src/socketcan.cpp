@@ -1,5 +1,7 @@
 #include "wbc/drivers/socketcan.hpp"
 
+#include "wbc/drivers/can_broker.hpp"
+
 #include <fcntl.h>
 #include <linux/can.h>
 #include <linux/can/raw.h>
@@ -11,6 +13,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 
@@ -89,6 +92,24 @@ HalStatus SocketCanTransport::open(const char* interface, const SocketCanOptions
   close();
   if (interface == nullptr || interface[0] == '\0' || std::strlen(interface) >= IFNAMSIZ) return HalStatus::kInvalidInterface;
   if (options.num_filters < 0 || options.num_filters > SocketCanOptions::kMaxFilters) return HalStatus::kInvalidConfig;
+  const char* broker = std::getenv(kCanBrokerEnv);
+  if (broker != nullptr && broker[0] != '\0') return openViaBroker(broker, interface, options);
+  return openDirect(interface, options);
+}
+
+HalStatus SocketCanTransport::openViaBroker(const char* broker_path, const char* interface, const SocketCanOptions& options) {
+  int fd = -1;
+  int ifindex = 0;
+  const HalStatus s = requestBrokeredSocket(broker_path, interface, options, fd, ifindex);
+  counters_.syscalls += 5;  // socket, connect, sendmsg, recvmsg, close: configure time only
+  if (s != HalStatus::kOk) return s;
+  fd_ = fd;
+  ifindex_ = ifindex;
+  kernel_drops_ = 0;
+  return HalStatus::kOk;
+}
+
+HalStatus SocketCanTransport::openDirect(const char* interface, const SocketCanOptions& options) {
   const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
   ++counters_.syscalls;
   if (fd < 0) return HalStatus::kSocketFailed;

@@ -50,9 +50,20 @@ class SocketCanTransport {
   SocketCanTransport(const SocketCanTransport&) = delete;
   SocketCanTransport& operator=(const SocketCanTransport&) = delete;
 
-  /// Opens, configures and binds the socket. Configure-time only.
+  /// Opens, configures and binds the socket. Configure-time only. With the environment
+  /// variable WBC_CAN_BROKER set to a socket path, the socket is opened by the CAN socket broker
+  /// listening there (can_broker.hpp) and handed over, configured exactly as here: for
+  /// environments whose system-call layer cannot configure CAN sockets (qemu-user refuses the
+  /// SOL_CAN_RAW options). The cycle's calls are the same either way.
   hal::HalStatus open(const char* interface, const SocketCanOptions& options);
   void close();
+  /// Gives up ownership of the open socket (returns its descriptor, -1 if none); for the broker.
+  int release() {
+    const int fd = fd_;
+    fd_ = -1;
+    ifindex_ = 0;
+    return fd;
+  }
   bool isOpen() const { return fd_ >= 0; }
   int fd() const { return fd_; }
   int interfaceIndex() const { return ifindex_; }
@@ -76,6 +87,8 @@ class SocketCanTransport {
   const SocketCanCounters& counters() const { return counters_; }
 
  private:
+  hal::HalStatus openDirect(const char* interface, const SocketCanOptions& options);
+  hal::HalStatus openViaBroker(const char* broker_path, const char* interface, const SocketCanOptions& options);
   int fd_ = -1;
   int ifindex_ = 0;
   std::uint32_t kernel_drops_ = 0;
