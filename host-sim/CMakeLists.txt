@@ -41,3 +41,12 @@ add_executable(wbc_sim wbc_sim_main.cpp)
 target_link_libraries(wbc_sim PRIVATE wbc_scenarios)
 target_compile_definitions(wbc_sim PRIVATE WBC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(wbc_sim PRIVATE -Wall -Wextra -Wshadow -Werror)
+
+# ---- wbc_sim_bridge: the plant as the robot's CAN nodes (docs/firmware.md, "The bridge") -----
+# The one deliberate link from host-sim to drivers/: the firmware runs unchanged over (v)can
+# against the simulated robot, in lockstep. Linux targets with the drivers only.
+if(TARGET wbc_drivers)
+  add_executable(wbc_sim_bridge wbc_sim_bridge_main.cpp sim_bridge.cpp)
+  target_link_libraries(wbc_sim_bridge PRIVATE wbc_scenarios wbc_drivers)
+  target_compile_options(wbc_sim_bridge PRIVATE -Wall -Wextra -Wshadow -Werror)
+endif()

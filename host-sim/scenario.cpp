@@ -57,6 +57,8 @@ void validate(const ScenarioOptions& o) {
     bad("push_duration_s " + seconds(o.push_duration_s) + " is shorter than one control period (" + seconds(kControlPeriodS) + ")");
   if (!(o.push_start_s >= 0.5) || !std::isfinite(o.push_start_s) || o.push_start_s > kMaxDurationS)
     bad("push_start_s must be in [0.5, " + seconds(kMaxDurationS) + "]");
+  if (o.push2_start_s != 0.0 && !(o.push2_start_s >= o.push_start_s + o.push_duration_s && o.push2_start_s <= kMaxDurationS))
+    bad("push2_start_s must be 0 (none) or in [the first push's end, " + seconds(kMaxDurationS) + "]");
   if (o.sensor_latency_cycles < 0 || o.sensor_latency_cycles > 50) bad("sensor_latency_cycles must be in [0, 50]");
   if (o.log_every < 1 || o.log_every > 1000000) bad("log_every must be in [1, 1000000]");
 }
@@ -327,6 +329,8 @@ class CsvLog {
 
 }  // namespace
 
+void configurePlantSensors(const ScenarioOptions& o, PlantConfig& pc) { configureSensors(o, pc); }
+
 const char* scenarioName(ScenarioKind kind) {
   switch (kind) {
     case ScenarioKind::kStand: return "stand";
@@ -516,7 +520,7 @@ ScenarioResult runScenario(const ScenarioOptions& o) {
   const std::array<int, 2> sole_frames{tl::kLeftSole, tl::kRightSole};
   std::array<Eigen::Vector2d, 2> sole_xy0;
   for (int i = 0; i < 2; ++i) sole_xy0[i] = ctx.truth.sole_position_W[i].head<2>();
-  const double push_end_s = o.push_start_s + o.push_duration_s;
+  const double push_end_s = (o.push2_start_s > 0.0 ? o.push2_start_s : o.push_start_s) + o.push_duration_s;  // the last push's
   if (o.kind == ScenarioKind::kPush) {
     const Eigen::Vector3d u = pushDirectionVector(o.push_direction);
     double d = -1e9;  // the support polygon's extent beyond the CoM in the push direction

@@ -25,6 +25,10 @@
 #include "wbc/robots/toro_like_balance.hpp"
 
 namespace wbc::sim {
+struct PlantConfig;
+}
+
+namespace wbc::sim {
 
 enum class ScenarioKind {
   kStand, kSway, kPush, kSingleSupport,                 // balancing (Sec. III)
@@ -76,6 +80,10 @@ struct ScenarioOptions {
   double push_force_N = 75.0;
   double push_duration_s = 0.2;
   double push_start_s = 2.0;
+  /// A second push of the same force and duration from push2_direction at push2_start_s (0:
+  /// none; else after the first push's end). The CoM's return is then judged after it.
+  double push2_start_s = 0.0;
+  PushDirection push2_direction = PushDirection::kLeft;
   // sensors
   bool sensor_noise = false;     ///< realistic noise on every sensor (see docs/simulator.md)
   int sensor_latency_cycles = 0;
@@ -170,6 +178,9 @@ std::string pushVerdict(const ScenarioResult& r);
 inline bool pushSurvived(const ScenarioResult& r) { return pushVerdict(r).empty(); }
 /// The push force's direction in W ("from the front" pushes towards -x).
 Eigen::Vector3d pushDirectionVector(PushDirection d);
+/// The plant's sensor model of the options (sensor_noise's sigmas, sensor_latency_cycles): the
+/// one wbc_sim and wbc_sim_bridge both use.
+void configurePlantSensors(const ScenarioOptions& o, PlantConfig& pc);
 
 /// Thrown by runScenario when the plant's URDF is rejected (invalid masses, inertias, ...) or
 /// is not the robot compiled into the controller and no deliberate difference is declared.

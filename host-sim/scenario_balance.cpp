@@ -72,15 +72,20 @@ class PushScript final : public ScenarioScript {
   std::vector<PlannedEvent> plannedEvents(const ScenarioOptions& o) const override {
     char what[96];
     std::snprintf(what, sizeof what, "push at the pelvis, %g N for %g s", o.push_force_N, o.push_duration_s);
-    const double end = o.push_start_s + o.push_duration_s;
-    return {{what, o.push_start_s, end, "push_duration_s"},
-            {"the CoM's return to its set-point, judged 3 s after the push", end + kComRecoveryS, end + kComRecoveryS, "push_duration_s"}};
+    std::vector<PlannedEvent> events{{what, o.push_start_s, o.push_start_s + o.push_duration_s, "push_duration_s"}};
+    if (o.push2_start_s > 0.0) events.push_back({std::string("the second ") + what, o.push2_start_s, o.push2_start_s + o.push_duration_s, "push_duration_s"});
+    const double end = (o.push2_start_s > 0.0 ? o.push2_start_s : o.push_start_s) + o.push_duration_s;
+    events.push_back({"the CoM's return to its set-point, judged 3 s after the push", end + kComRecoveryS, end + kComRecoveryS, "push_duration_s"});
+    return events;
   }
   void command(ScenarioContext& ctx) override {
     const ScenarioOptions& o = ctx.options;
-    const bool on = ctx.t >= o.push_start_s && ctx.t < o.push_start_s + o.push_duration_s;
-    ctx.push_force_N = on ? o.push_force_N : 0.0;
-    ctx.plant.setExternalForce(ctx.push_force_N * pushDirectionVector(o.push_direction));
+    const auto on = [&](double start) { return ctx.t >= start && ctx.t < start + o.push_duration_s; };
+    Eigen::Vector3d f = Eigen::Vector3d::Zero();
+    if (on(o.push_start_s)) f += o.push_force_N * pushDirectionVector(o.push_direction);
+    if (o.push2_start_s > 0.0 && on(o.push2_start_s)) f += o.push_force_N * pushDirectionVector(o.push2_direction);
+    ctx.push_force_N = f.norm();
+    ctx.plant.setExternalForce(f);
   }
   bool stopAfterFall(double, double) const override { return true; }
 };

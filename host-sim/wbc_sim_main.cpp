@@ -59,6 +59,8 @@ const char* usageText() {
          "  --push-direction D  front | back | left | right | all     (default: all)\n"
          "  --push-force N      push force at the pelvis, 0..5000 N (default 75; 0.2 s => 15 N s)\n"
          "  --push-duration S   push duration, 0.001..2 s (default 0.2)\n"
+         "  --push-start S      push start, 0.5..3600 s (default 2)\n"
+         "  --push2 DIR:START   a second push (same force and duration) from DIR at START s, after the first\n"
          "  --no-search         push: skip the search for the largest survived impulse\n"
          "  --noise             realistic sensor noise\n"
          "  --latency N         sensor latency, 0..50 control cycles (default 0)\n"
@@ -113,8 +115,8 @@ Args parseArgs(int argc, char** argv) {
     return false;
   };
   const auto is_option = [](const char* s) {
-    for (const char* o : {"--scenario", "--duration", "--push-direction", "--push-force", "--push-duration", "--latency", "--out",
-                          "--log-every", "--plant-urdf"})
+    for (const char* o : {"--scenario", "--duration", "--push-direction", "--push-force", "--push-duration", "--push-start",
+                          "--push2", "--latency", "--out", "--log-every", "--plant-urdf"})
       if (std::strcmp(s, o) == 0) return true;
     return false;
   };
@@ -146,6 +148,15 @@ Args parseArgs(int argc, char** argv) {
     } else if (opt == "--push-duration") {
       if (!wbc::apps::parseNumber(o, v, 1e-3, 2.0, "s", x, msg)) return false;
       a.base.push_duration_s = x, a.push_duration_given = true;
+    } else if (opt == "--push-start") {
+      if (!wbc::apps::parseNumber(o, v, 0.5, 3600.0, "s", x, msg)) return false;
+      a.base.push_start_s = x;
+    } else if (opt == "--push2") {
+      const char* colon = std::strchr(v, ':');
+      if (colon == nullptr || !wbc::sim::parsePushDirection(std::string(v, colon), a.base.push2_direction))
+        return msg.set("--push2 '%s': must be DIR:START, DIR front|back|left|right", v), false;
+      if (!wbc::apps::parseNumber(o, colon + 1, 0.5, 3600.0, "s", x, msg)) return false;
+      a.base.push2_start_s = x;
     } else if (opt == "--latency") {
       if (!wbc::apps::parseInteger(o, v, 0, 50, "control cycles", n, msg)) return false;
       a.base.sensor_latency_cycles = static_cast<int>(n);

@@ -41,6 +41,7 @@ void EmulatedJointNode::tick() {
     ++latch_events_;
   }
   command_since_tick_ = false;
+  if (cfg_.external_motion) return;  // the plant moves the joint and measures it (setMeasured)
 
   double tau = 0.0;
   if (latched_) {
@@ -215,6 +216,7 @@ void EmulatorBus::configure(int bus, int num_nodes, const EmulatedJointConfig& n
   num_nodes_ = num_nodes;
   sensor_kind_ = 0;
   sensor_counter_ = 0;
+  have_sample_ = deferred_ = answer_pending_ = false;
   max_command_age_ns_ = max_command_age_ns;
   sequence_.reset();
   for (int n = 1; n <= num_nodes; ++n) {
@@ -259,10 +261,22 @@ void EmulatorBus::onFrame(const CanFrame& frame, std::uint64_t arrival_ns, std::
     EmulatedJointNode& nd = node(n);
     nd.setDriveFault(faults != nullptr ? faults->driveFault(bus_, n, cycle) : 0);
     nd.applyCommand(cmd.slots[static_cast<std::size_t>(n - 1)], cmd.counter);
+  }
+  if (deferred_) {
+    answer_pending_ = true;
+    pending_counter_ = cmd.counter;
+    return;
+  }
+  answer(cmd.counter, now_ns, cycle, faults, out);
+}
+
+void EmulatorBus::answer(std::uint8_t command_counter, std::uint64_t now_ns, std::uint64_t, const FaultInjector*,
+                         OutQueue& out) {
+  for (int n = 1; n <= num_nodes_; ++n) {
     TimedFrame t;
     t.node = n;
     t.arrival_ns = now_ns;
-    if (proto::encodeState(nd.nextState(), bus_, n, t.frame) == proto::EncodeStatus::kNonFinite) continue;
+    if (proto::encodeState(node(n).nextState(), bus_, n, t.frame) == proto::EncodeStatus::kNonFinite) continue;
     out.push(t);
   }
   if (sensor_kind_ == 0) return;
@@ -271,22 +285,37 @@ void EmulatorBus::onFrame(const CanFrame& frame, std::uint64_t arrival_ns, std::
   t.arrival_ns = now_ns;
   sensor::SensorHeader h;
   h.counter = sensor_counter_;
-  h.echo = cmd.counter;
+  h.echo = command_counter;
   proto::EncodeStatus s = proto::EncodeStatus::kBadArgument;
   if (sensor_kind_ == static_cast<std::uint8_t>(sensor::SensorKind::kImu)) {
-    sensor::ImuFrameData d;
+    sensor::ImuFrameData d = imu_sample_;
+    if (!have_sample_) {
+      d = sensor::ImuFrameData{};
+      d.linear_acceleration_imu_m_s2 = Vector3(0.0, 0.0, 9.81);
+    }
     d.header = h;
-    d.linear_acceleration_imu_m_s2 = Vector3(0.0, 0.0, 9.81);
     s = sensor::encodeImu(d, bus_, 1, t.frame);
   } else {
     sensor::ForceTorqueFrameData d;
     d.header = h;
-    d.wrench_sensor[2] = standing_force_N_;
+    if (have_sample_) d.wrench_sensor = ft_sample_;
+    else d.wrench_sensor[2] = standing_force_N_;
     s = sensor::encodeForceTorque(d, bus_, 1, t.frame);
   }
-  if (s != proto::EncodeStatus::kOk) return;
+  // A clamped value is sent with the frame's saturated bit set (the driver reports it).
+  if (s != proto::EncodeStatus::kOk && s != proto::EncodeStatus::kSaturated) return;
   ++sensor_counter_;
   if (out.push(t)) ++counters_.sensor_frames_sent;
+}
+
+void EmulatorBus::answerDeferred(FaultInjector& faults, std::uint64_t now_ns, std::uint64_t cycle, OutQueue& out) {
+  faults.release(FaultTarget::kState, bus_, cycle, out);  // late state frames first, as on a wire
+  if (!answer_pending_) return;
+  answer_pending_ = false;
+  OutQueue answers;
+  answer(pending_counter_, now_ns, cycle, &faults, answers);
+  for (int k = 0; k < answers.count; ++k) faults.process(FaultTarget::kState, bus_, answers.items[static_cast<std::size_t>(k)], cycle, out);
+  counters_.queue_overflows += answers.overflows;
 }
 
 bool EmulatorBus::setSensor(std::uint8_t kind, double standing_force_N) {

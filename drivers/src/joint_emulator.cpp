@@ -82,10 +82,57 @@ int JointEmulator::collect(int b, std::uint64_t now_ns) {
   return pending_[static_cast<std::size_t>(b)].count;
 }
 
+void JointEmulator::acceptCollected(std::uint64_t now_ns, std::uint64_t cycle) {
+  for (int b = 0; b < config_.num_buses; ++b) {
+    EmulatorBus& bus = buses_[static_cast<std::size_t>(b)];
+    OutQueue& q = pending_[static_cast<std::size_t>(b)];
+    bus.advanceTo(now_ns);
+    out_.clear();  // deferred: serviceCycle only applies; state frames come from answerDeferred
+    for (int i = 0; i < q.count; ++i) bus.serviceCycle(faults_, &q.items[static_cast<std::size_t>(i)], 1, now_ns, cycle, out_);
+    if (q.count == 0) bus.serviceCycle(faults_, nullptr, 0, now_ns, cycle, out_);  // delayed commands due now
+    bus.counters().queue_overflows += q.overflows + out_.overflows;
+    q.overflows = 0;
+    q.clear();
+    // serviceCycle released the late state frames due now into out_: they go first.
+    sendOut(b);
+  }
+}
+
+int JointEmulator::sendDeferredAnswers(std::uint64_t now_ns, std::uint64_t cycle, const CanFrame* extra) {
+  int sent = 0;
+  for (int b = 0; b < config_.num_buses; ++b) {
+    EmulatorBus& bus = buses_[static_cast<std::size_t>(b)];
+    out_.clear();
+    bus.answerDeferred(faults_, now_ns, cycle, out_);
+    bus.counters().queue_overflows += out_.overflows;
+    sent += sendOut(b);
+    if (extra != nullptr && transports_[static_cast<std::size_t>(b)].send(extra[b])) ++sent;  // after the answers
+  }
+  return sent;
+}
+
+void JointEmulator::waitReadable(std::int64_t timeout_ns) { waitAnyReadable(transports_.data(), config_.num_buses, timeout_ns); }
+
+int JointEmulator::sendOut(int b) {
+  EmulatorBus& bus = buses_[static_cast<std::size_t>(b)];
+  SocketCanTransport& t = transports_[static_cast<std::size_t>(b)];
+  int sent = 0;
+  CanFrame batch[SocketCanTransport::kBatch];
+  for (int first = 0; first < out_.count; first += SocketCanTransport::kBatch) {
+    const int n = out_.count - first < SocketCanTransport::kBatch ? out_.count - first : SocketCanTransport::kBatch;
+    for (int k = 0; k < n; ++k) batch[k] = out_.items[static_cast<std::size_t>(first + k)].frame;
+    const int ok = t.sendBatch(batch, n);
+    sent += ok;
+    bus.counters().states_sent += static_cast<std::uint64_t>(ok);
+    bus.counters().send_failed += static_cast<std::uint64_t>(n - ok);
+  }
+  out_.clear();
+  return sent;
+}
+
 int JointEmulator::answer(int b, std::uint64_t now_ns, std::uint64_t cycle) {
   EmulatorBus& bus = buses_[static_cast<std::size_t>(b)];
   OutQueue& q = pending_[static_cast<std::size_t>(b)];
-  SocketCanTransport& t = transports_[static_cast<std::size_t>(b)];
   int sent = 0;
   // One received frame at a time, so the answers of a backlog (after a stall) never exceed the
   // out queue; the first pass also releases delayed frames that are due.
@@ -96,15 +143,7 @@ int JointEmulator::answer(int b, std::uint64_t now_ns, std::uint64_t cycle) {
     bus.counters().queue_overflows += out_.overflows;
     out_.overflows = 0;
     // One sendmmsg per batch: the answers of a command leave together, as the nodes answer at once.
-    CanFrame batch[SocketCanTransport::kBatch];
-    for (int first = 0; first < out_.count; first += SocketCanTransport::kBatch) {
-      const int n = out_.count - first < SocketCanTransport::kBatch ? out_.count - first : SocketCanTransport::kBatch;
-      for (int k = 0; k < n; ++k) batch[k] = out_.items[static_cast<std::size_t>(first + k)].frame;
-      const int ok = t.sendBatch(batch, n);
-      sent += ok;
-      bus.counters().states_sent += static_cast<std::uint64_t>(ok);
-      bus.counters().send_failed += static_cast<std::uint64_t>(n - ok);
-    }
+    sent += sendOut(b);
   }
   bus.counters().queue_overflows += q.overflows;
   q.overflows = 0;

@@ -139,3 +139,21 @@ endif()
 get_property(wbc_host_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${wbc_host_tests} PROPERTIES
   ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+
+# The firmware in the loop over real vcan (label vcan: scripts/vcan-run.sh runs them, natively or
+# in its VM): wbc_board against wbc_sim_bridge in lockstep. test_vcan_bridge.sh says what each
+# asserts. The aarch64 case runs the aarch64-linux preset's wbc_board (built by that stage of
+# scripts/test-all.sh first) under qemu-aarch64.
+if(TARGET wbc_sim_bridge)
+  set(_bridge_sh ${CMAKE_CURRENT_SOURCE_DIR}/test_vcan_bridge.sh)
+  set(_bridge_out ${CMAKE_BINARY_DIR}/bridge_runs)
+  add_test(NAME test_vcan_bridge_push
+           COMMAND bash ${_bridge_sh} push $<TARGET_FILE:wbc_sim_bridge> $<TARGET_FILE:wbc_board> $<TARGET_FILE:wbc_sim> ${_bridge_out})
+  add_test(NAME test_vcan_bridge_faults
+           COMMAND bash ${_bridge_sh} faults $<TARGET_FILE:wbc_sim_bridge> $<TARGET_FILE:wbc_board> ${_bridge_out})
+  add_test(NAME test_vcan_bridge_aarch64
+           COMMAND bash ${_bridge_sh} aarch64 $<TARGET_FILE:wbc_sim_bridge> ${PROJECT_SOURCE_DIR}/build/aarch64-linux/drivers/wbc_board
+                   $<TARGET_FILE:wbc_can_broker> ${_bridge_out})
+  set_tests_properties(test_vcan_bridge_push test_vcan_bridge_faults test_vcan_bridge_aarch64 PROPERTIES
+                       LABELS vcan SKIP_RETURN_CODE 77 RESOURCE_LOCK wbc_vcan TIMEOUT 1500)
+endif()

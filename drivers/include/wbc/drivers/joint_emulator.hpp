@@ -37,6 +37,9 @@ struct EmulatedJointConfig {
   double ambient_degC = 30.0;
   double heating_degC_per_Nm2_s = 0.002;
   double cooling_time_constant_s = 60.0;
+  /// The node's motion comes from outside (a simulated plant, via setMeasured()): ticks run the
+  /// watchdog and the mode logic only, the motor model is not integrated.
+  bool external_motion = false;
 };
 
 /// One emulated joint. Time comes in as now_ns; the node ticks every period_ns.
@@ -51,6 +54,12 @@ class EmulatedJointNode {
   proto::StateFrameData nextState();
   /// A drive fault code to report (0 = none); from the fault injector.
   void setDriveFault(std::uint8_t code) { drive_fault_ = code; }
+  /// external_motion: what the joint's sensors measure now (reported by nextState()).
+  void setMeasured(double position_rad, double velocity_rad_s, double torque_Nm) {
+    q_ = position_rad;
+    qd_ = velocity_rad_s;
+    tau_ = torque_Nm;
+  }
 
   bool latched() const { return latched_; }
   double position_rad() const { return q_; }
@@ -204,6 +213,23 @@ class EmulatorBus {
   /// standing still (IMU: identity orientation, no rotation, specific force +g along z; F/T: half
   /// of the weight given, N, on z). false (nothing changed) for an unknown kind.
   bool setSensor(std::uint8_t kind, double standing_force_N = 375.0);
+  /// What the sensor node reports from now on, instead of the standing-still values (a
+  /// simulated plant's IMU or F/T sample; only the one of the node's kind is used).
+  void setImuSample(const sensor::ImuFrameData& sample) {
+    imu_sample_ = sample;
+    have_sample_ = true;
+  }
+  void setForceTorqueSample(const Vector6& wrench_sensor) {
+    ft_sample_ = wrench_sensor;
+    have_sample_ = true;
+  }
+  /// Deferred answers (a plant stepped between a command and its answer, as in lockstep with a
+  /// simulator): an accepted command is applied but not answered; answerDeferred() then sends
+  /// one answer set (every node's state, then the sensor frame) for the latest accepted one.
+  void setDeferredAnswers(bool deferred) { deferred_ = deferred; }
+  /// Deferred answers: late state frames due now, then the answers (if a command was accepted
+  /// since the last call), through the fault injector, into out.
+  void answerDeferred(FaultInjector& faults, std::uint64_t now_ns, std::uint64_t cycle, OutQueue& out);
   /// Advances every node to now_ns (motor model, watchdog).
   void advanceTo(std::uint64_t now_ns);
   /// One frame received on the bus at arrival_ns, processed at now_ns; answers go to out.
@@ -230,9 +256,17 @@ class EmulatorBus {
   SequenceChecker sequence_;
   std::array<EmulatedJointNode, proto::kMaxNodesPerBus> nodes_{};
   EmulatorBusCounters counters_;
+  void answer(std::uint8_t command_counter, std::uint64_t now_ns, std::uint64_t cycle, const FaultInjector* faults,
+              OutQueue& out);
   std::uint8_t sensor_kind_ = 0;
   std::uint8_t sensor_counter_ = 0;
   double standing_force_N_ = 375.0;
+  sensor::ImuFrameData imu_sample_{};
+  Vector6 ft_sample_ = Vector6::Zero();
+  bool have_sample_ = false;
+  bool deferred_ = false;
+  bool answer_pending_ = false;
+  std::uint8_t pending_counter_ = 0;
 };
 
 struct JointEmulatorConfig {
@@ -262,6 +296,14 @@ class JointEmulator {
   /// Lockstep helper: moves the frames waiting in bus b's socket into its pending queue
   /// (arrival = now_ns) without processing them; returns the pending count.
   int collect(int b, std::uint64_t now_ns);
+  /// Deferred answers (EmulatorBus::setDeferredAnswers, set on every bus): processes the frames
+  /// collected so far (checks, fault injection, commands applied) without answering.
+  void acceptCollected(std::uint64_t now_ns, std::uint64_t cycle);
+  /// Deferred answers: sends every bus's answer set (EmulatorBus::answerDeferred), then `extra`
+  /// (e.g. the lockstep time frame, extra[b] on bus b; nullptr: none). Returns frames sent.
+  int sendDeferredAnswers(std::uint64_t now_ns, std::uint64_t cycle, const CanFrame* extra);
+  /// Blocks until a frame is waiting on any bus or timeout_ns passed (wall time).
+  void waitReadable(std::int64_t timeout_ns);
   /// Free-running until stop: answers commands as they arrive, ticks every period
   /// (CLOCK_MONOTONIC), checks command age with the kernel receive stamps. Blocks.
   void run(const std::atomic<bool>& stop);
@@ -278,6 +320,7 @@ class JointEmulator {
  private:
   int drain(int b, std::uint64_t now_ns, bool use_kernel_age);
   int answer(int b, std::uint64_t now_ns, std::uint64_t cycle);
+  int sendOut(int b);
   JointEmulatorConfig config_{};
   std::array<EmulatorBus, proto::kMaxBuses> buses_{};
   std::array<SocketCanTransport, proto::kMaxBuses> transports_{};

@@ -1,0 +1,295 @@
+// The simulation bridge's lockstep loop: the plant behind the emulator's CAN nodes.
+#include "sim_bridge.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include "wbc/drivers/sensor_engine.hpp"
+#include "wbc/drivers/sensor_protocol.hpp"
+#include "wbc/robots/toro_like_balance.hpp"
+
+namespace wbc::sim {
+
+namespace {
+
+constexpr double kSafeDampingNmSPerRad = 5.0;  // a latched drive (EmulatedJointConfig's default)
+
+std::uint64_t toNs(double s) { return static_cast<std::uint64_t>(std::llround(s * 1e9)); }
+
+}  // namespace
+
+bool bridgeNodeOf(const std::string& name, int& bus, int& node) {
+  if (name == "imu") {
+    bus = drivers::kToroImuBus;
+    node = drivers::proto::kMaxNodesPerBus + 1;  // the emulator's sensor frames (EmulatorBus::answer)
+    return true;
+  }
+  if (name == "ft_left" || name == "ft_right") {
+    bus = drivers::kToroFtBus[name == "ft_left" ? 0 : 1];
+    node = drivers::proto::kMaxNodesPerBus + 1;
+    return true;
+  }
+  if (name.empty() || name.size() > 2 || name.find_first_not_of("0123456789") != std::string::npos) return false;
+  const int j = std::stoi(name);
+  const char* none[4] = {"", "", "", ""};
+  const drivers::JointDriverConfig layout = drivers::toroLikeDriverConfig(none);
+  for (int b = 0; b < layout.num_buses; ++b)
+    for (int n = 0; n < layout.buses[static_cast<std::size_t>(b)].num_nodes; ++n)
+      if (layout.buses[static_cast<std::size_t>(b)].joint_of_node[static_cast<std::size_t>(n)] == j) {
+        bus = b;
+        node = n + 1;
+        return true;
+      }
+  return false;
+}
+
+struct SimBridge::Impl {
+  BridgeConfig cfg;
+  std::unique_ptr<SimbodyPlant> plant;
+  drivers::JointDriverConfig layout{};
+  drivers::JointEmulator emu;
+  std::FILE* csv = nullptr;
+  std::uint8_t tick_counter = 0;
+
+  ~Impl() {
+    emu.close();
+    if (csv != nullptr) std::fclose(csv);
+  }
+
+  /// Step 1 of a period: the nodes' measurements from the plant, then answers and time frames.
+  void publish(std::uint64_t t_ns, std::uint64_t cycle, bool plant_running) {
+    const SimbodyPlant::Snapshot& s = plant->sensors();
+    for (int b = 0; b < layout.num_buses; ++b) {
+      const drivers::BusLayout& bl = layout.buses[static_cast<std::size_t>(b)];
+      for (int n = 1; n <= bl.num_nodes; ++n) {
+        const int j = bl.joint_of_node[static_cast<std::size_t>(n - 1)];
+        emu.bus(b).node(n).setMeasured(s.joints.position_rad[j], s.joints.velocity_rad_s[j], s.joints.torque_Nm[j]);
+      }
+    }
+    drivers::sensor::ImuFrameData imu;
+    imu.orientation_W_imu = s.imu.orientation_W_imu;
+    imu.angular_velocity_imu_rad_s = s.imu.angular_velocity_imu_rad_s;
+    imu.linear_acceleration_imu_m_s2 = s.imu.linear_acceleration_imu_m_s2;
+    emu.bus(drivers::kToroImuBus).setImuSample(imu);
+    for (int i = 0; i < 2; ++i) emu.bus(drivers::kToroFtBus[i]).setForceTorqueSample(s.force_torque[static_cast<std::size_t>(i)].wrench_sensor);
+    std::array<drivers::CanFrame, drivers::proto::kMaxBuses> ticks{};
+    for (int b = 0; b < layout.num_buses; ++b) {
+      drivers::sensor::TickFrameData d;
+      d.counter = tick_counter;
+      d.plant_running = plant_running;
+      d.time_ns = t_ns;
+      (void)drivers::sensor::encodeTick(d, b, ticks[static_cast<std::size_t>(b)]);
+    }
+    ++tick_counter;
+    emu.sendDeferredAnswers(t_ns, cycle, ticks.data());
+  }
+
+  /// Step 2: waits until every bus has a command frame collected (wall timeout). Returns false
+  /// on the timeout; counts the frames beyond one per bus.
+  bool awaitCommandSet(std::uint64_t t_ns, double timeout_s, BridgeResult& r) {
+    const auto start = std::chrono::steady_clock::now();
+    for (;;) {
+      bool all = true;
+      int count[drivers::proto::kMaxBuses] = {};
+      for (int b = 0; b < layout.num_buses; ++b) {
+        count[b] = emu.collect(b, t_ns);
+        all = all && count[b] > 0;
+      }
+      if (all) {
+        for (int b = 0; b < layout.num_buses; ++b) r.extra_command_frames += static_cast<std::uint64_t>(count[b] - 1);
+        return true;
+      }
+      const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (waited >= timeout_s) return false;
+      emu.waitReadable(static_cast<std::int64_t>((timeout_s - waited) * 1e9));
+    }
+  }
+
+  /// Step 3's command: the nodes' latest accepted commands (a latched drive damps). Also tells
+  /// whether every joint is in damping.
+  SimbodyPlant::Command plantCommand(bool& all_damping) const {
+    SimbodyPlant::Command c;
+    all_damping = true;
+    for (int b = 0; b < layout.num_buses; ++b) {
+      const drivers::BusLayout& bl = layout.buses[static_cast<std::size_t>(b)];
+      for (int n = 1; n <= bl.num_nodes; ++n) {
+        const int j = bl.joint_of_node[static_cast<std::size_t>(n - 1)];
+        const drivers::EmulatedJointNode& nd = emu.bus(b).node(n);
+        const auto k = static_cast<std::size_t>(j);
+        if (nd.latched()) {
+          c.mode[k] = JointMode::kDamping;
+          c.damping_Nm_s_per_rad[j] = kSafeDampingNmSPerRad;
+        } else {
+          c.mode[k] = nd.lastCommand().mode;
+          c.torque_Nm[j] = nd.lastCommand().torque_Nm;
+          c.damping_Nm_s_per_rad[j] = nd.lastCommand().damping_Nm_s_per_rad;
+        }
+        all_damping = all_damping && c.mode[k] == JointMode::kDamping;
+      }
+    }
+    return c;
+  }
+
+  Eigen::Vector3d pushForce(double t_s) const {
+    Eigen::Vector3d f = Eigen::Vector3d::Zero();
+    for (const BridgePush& p : cfg.pushes)
+      if (t_s >= p.start_s - 1e-9 && t_s < p.start_s + p.duration_s - 1e-9) f += p.force_N * pushDirectionVector(p.direction);
+    return f;
+  }
+};
+
+SimBridge::SimBridge(const BridgeConfig& config) : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.cfg = config;
+  const auto bad = [](const std::string& what) { throw std::invalid_argument(what); };
+  if (config.urdf_path.empty()) bad("the plant's URDF path is empty");
+  if (!(config.duration_s > 0.0 && config.duration_s <= 86400.0)) bad("duration must be in (0, 86400] s");
+  if (!(config.gantry_s >= 0.0 && config.gantry_s < config.duration_s)) bad("the gantry time must be in [0, duration)");
+  if (!(config.first_contact_s > 0.0 && config.first_contact_s <= 10.0)) bad("the first-contact interval must be in (0, 10] s");
+  if (!(config.timeout_s > 0.0 && config.timeout_s <= 600.0)) bad("the command timeout must be in (0, 600] s");
+  if (config.log_every < 1) bad("log_every must be >= 1");
+  for (const BridgePush& p : config.pushes)
+    if (!(p.start_s >= config.gantry_s && p.duration_s > 0.0 && p.force_N >= 0.0 && p.force_N <= 5000.0))
+      bad("a push must start after the gantry, last > 0 s and have a force in [0, 5000] N");
+
+  PlantConfig pc;
+  pc.urdf_path = config.urdf_path;
+  ScenarioOptions so;
+  so.sensor_noise = config.noise;
+  so.sensor_latency_cycles = config.latency_cycles;
+  configurePlantSensors(so, pc);  // wbc_sim's sensor model
+  m.plant = std::make_unique<SimbodyPlant>(pc);
+  m.plant->reset(toro_like::standingPosture());  // the in-process scenarios' start
+
+  const char* names[4];
+  for (int b = 0; b < 4; ++b) names[b] = config.interfaces[static_cast<std::size_t>(b)].c_str();
+  m.layout = drivers::toroLikeDriverConfig(names);
+  drivers::JointEmulatorConfig ec = drivers::emulatorConfigFor(m.layout);
+  ec.period_ns = m.plant->controlPeriodNs();
+  ec.node.external_motion = true;
+  ec.node.safe_damping_Nm_s_per_rad = kSafeDampingNmSPerRad;
+  // Lockstep: a command is processed at the bridge time it was sent in; age is not an issue.
+  ec.max_command_age_ns = 10 * ec.period_ns;
+  ec.sensor_kind[static_cast<std::size_t>(drivers::kToroImuBus)] = static_cast<std::uint8_t>(drivers::sensor::SensorKind::kImu);
+  for (int i = 0; i < 2; ++i)
+    ec.sensor_kind[static_cast<std::size_t>(drivers::kToroFtBus[i])] = static_cast<std::uint8_t>(drivers::sensor::SensorKind::kForceTorque);
+  const hal::HalStatus s = m.emu.open(ec, 0);
+  if (s != hal::HalStatus::kOk)
+    throw std::runtime_error("cannot open the CAN interfaces " + config.interfaces[0] + "," + config.interfaces[1] + "," +
+                             config.interfaces[2] + "," + config.interfaces[3] + ": " + hal::describe(s));
+  for (int b = 0; b < ec.num_buses; ++b) m.emu.bus(b).setDeferredAnswers(true);
+
+  const double period_s = static_cast<double>(ec.period_ns) * 1e-9;
+  for (const BridgeFault& f : config.faults) {
+    drivers::FaultRule r;
+    r.kind = f.kind;
+    r.target = drivers::FaultTarget::kState;
+    if (!bridgeNodeOf(f.node, r.bus, r.node)) bad("fault node '" + f.node + "': must be a joint 0..24, imu, ft_left or ft_right");
+    r.first_cycle = static_cast<std::uint64_t>(std::llround(f.from_s / period_s));
+    r.last_cycle = f.cycles == 0 ? UINT64_MAX : r.first_cycle + f.cycles - 1;
+    r.param = f.param;
+    if (!m.emu.faults().add(r)) bad("too many faults (at most " + std::to_string(drivers::FaultInjector::kMaxRules) + ")");
+  }
+  if (!config.csv_path.empty()) {
+    m.csv = std::fopen((config.csv_path + ".part").c_str(), "w");
+    if (m.csv == nullptr) throw std::runtime_error("cannot write " + config.csv_path + ".part: " + std::strerror(errno));
+    std::fprintf(m.csv,
+                 "t,t_bridge,com_x,com_y,com_z,base_z,tilt,fz_left,fz_right,slip_left,slip_right,sole_tilt_left,"
+                 "sole_tilt_right,push_fx,push_fy,damping_joints,latched_joints\n");
+  }
+}
+
+SimBridge::~SimBridge() = default;
+
+BridgeResult SimBridge::runLockstep(const volatile int* stop, std::FILE* progress) {
+  Impl& m = *impl_;
+  BridgeResult r;
+  const std::uint64_t period_ns = m.plant->controlPeriodNs();
+  const double period_s = static_cast<double>(period_ns) * 1e-9;
+  const std::uint64_t end_ns = toNs(m.cfg.duration_s);
+  const std::uint64_t gantry_ns = toNs(m.cfg.gantry_s);
+  const auto wall0 = std::chrono::steady_clock::now();
+  std::array<Eigen::Vector2d, 2> sole_xy0{};
+  double next_progress = 1.0;
+  for (std::uint64_t k = 0;; ++k) {
+    const std::uint64_t t_ns = k * period_ns;
+    const bool running = t_ns >= gantry_ns;
+    m.publish(t_ns, k, running);  // the plant at t, then the time frames of t
+    r.cycles = k;
+    if (t_ns >= end_ns) break;
+    if (stop != nullptr && *stop != 0) {
+      r.interrupted = true;
+      break;
+    }
+    const bool contact = r.first_contact_cycle >= 0;
+    if (!m.awaitCommandSet(t_ns, contact ? m.cfg.timeout_s : m.cfg.first_contact_s, r)) {
+      if (contact) {
+        r.firmware_silent = true;
+        break;
+      }
+      continue;  // the firmware has not started yet: time goes on (the plant is held)
+    }
+    if (!contact) r.first_contact_cycle = static_cast<std::int64_t>(k);
+    m.emu.acceptCollected(t_ns, k);
+    bool all_damping = false;
+    const SimbodyPlant::Command c = m.plantCommand(all_damping);
+    if (!running) continue;
+    if (all_damping && r.first_all_damping_cycle < 0) r.first_all_damping_cycle = static_cast<std::int64_t>(k);
+    if (r.plant_cycles == 0) {
+      const GroundTruth g0 = m.plant->truth();
+      for (int i = 0; i < 2; ++i) sole_xy0[static_cast<std::size_t>(i)] = g0.sole_position_W[static_cast<std::size_t>(i)].head<2>();
+    }
+    const Eigen::Vector3d push = m.pushForce(static_cast<double>(t_ns) * 1e-9);
+    m.plant->setExternalForce(push);
+    m.plant->setCommand(c);
+    m.plant->step();  // ZOH over [t, t + period)
+    ++r.plant_cycles;
+
+    // ---- evaluation (ground truth) ----
+    const GroundTruth g = m.plant->truth();
+    const double tilt = std::acos(std::clamp(g.base_orientation_W.toRotationMatrix()(2, 2), -1.0, 1.0));
+    if (g.base_position_W.z() < 0.55 || tilt > 0.5) r.fell = true;
+    r.base_height_min_m = std::min(r.base_height_min_m, g.base_position_W.z());
+    std::array<double, 2> slip{}, sole_tilt{};
+    for (int i = 0; i < 2; ++i) {
+      const auto u = static_cast<std::size_t>(i);
+      slip[u] = (g.sole_position_W[u].head<2>() - sole_xy0[u]).norm();
+      sole_tilt[u] = std::acos(std::clamp(g.sole_orientation_W[u].toRotationMatrix()(2, 2), -1.0, 1.0));
+      if (!g.foot_in_contact[u]) continue;
+      r.sole_slip_max_m = std::max(r.sole_slip_max_m, slip[u]);
+      r.sole_tilt_max_rad = std::max(r.sole_tilt_max_rad, sole_tilt[u]);
+    }
+    if (m.csv != nullptr && (r.plant_cycles - 1) % static_cast<std::uint64_t>(m.cfg.log_every) == 0) {
+      int damping = 0, latched = 0;
+      for (int j = 0; j < SimbodyPlant::kNumJoints; ++j) damping += c.mode[static_cast<std::size_t>(j)] == JointMode::kDamping;
+      for (int b = 0; b < m.layout.num_buses; ++b)
+        for (int n = 1; n <= m.emu.bus(b).numNodes(); ++n) latched += m.emu.bus(b).node(n).latched();
+      std::fprintf(m.csv, "%.6f,%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%d,%d\n", m.plant->time_s(),
+                   static_cast<double>(t_ns + period_ns) * 1e-9, g.com_W.x(), g.com_W.y(), g.com_W.z(), g.base_position_W.z(), tilt,
+                   g.foot_wrench_W[0][2], g.foot_wrench_W[1][2], slip[0], slip[1], sole_tilt[0], sole_tilt[1], push.x(), push.y(),
+                   damping, latched);
+    }
+    if (progress != nullptr && static_cast<double>(t_ns) * 1e-9 >= next_progress) {
+      std::fprintf(progress, "wbc_sim_bridge: t = %.0f s of %.0f s\n", static_cast<double>(t_ns) * 1e-9, m.cfg.duration_s);
+      std::fflush(progress);
+      next_progress += 1.0;
+    }
+  }
+  (void)period_s;
+  r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  r.bus = m.emu.totalCounters();
+  r.latch_events = m.emu.totalLatchEvents();
+  if (m.csv != nullptr) {
+    const bool ok = std::fflush(m.csv) == 0 && std::ferror(m.csv) == 0;
+    const bool closed = std::fclose(m.csv) == 0;
+    m.csv = nullptr;
+    if (!ok || !closed || std::rename((m.cfg.csv_path + ".part").c_str(), m.cfg.csv_path.c_str()) != 0)
+      throw std::runtime_error("cannot write " + m.cfg.csv_path + ": " + std::strerror(errno));
+  }
+  return r;
+}
+
+}  // namespace wbc::sim

@@ -1,0 +1,106 @@
+#pragma once
+/// The simulation bridge (docs/firmware.md, "The bridge"): the Simbody plant served as the
+/// robot's CAN nodes, speaking the firmware's own protocol over SocketCAN -- the 25 joint
+/// drives (joint_protocol.hpp), the IMU and the two foot F/T sensors (sensor_protocol.hpp) --
+/// so that the firmware, wbc_board, runs unchanged against the simulated robot. The deliberate
+/// exception to "host-sim never links drivers".
+///
+/// The nodes are the joint emulator's (drivers/joint_emulator.hpp: the same end-to-end checks,
+/// drive watchdog and latch, fault injector), with their motion and sensor values taken from the
+/// plant and their answers deferred until the plant has stepped.
+///
+/// Lockstep (runLockstep): for each period, at bridge time t
+///   1. every bus's state frames (the plant at t, answering the last command) and then its time
+///      frame for t (sensor::TickFrameData) go out; the firmware's lockstep clock
+///      (drivers/lockstep_clock.hpp) releases its cycle of t on their arrival;
+///   2. the bridge waits for the command frame of every bus (the complete command set);
+///   3. it applies the commands (a latched drive: damping) and steps the plant one period (ZOH).
+/// So a run is deterministic and independent of host speed. Until the first command arrives
+/// (the firmware starting), time advances one period per first_contact wall interval. The plant
+/// is held (paused at its initial state, "the gantry") until gantry_ns: the firmware starts,
+/// holds and hands over to balancing while the robot stands still; the plant's time is the
+/// bridge's minus gantry_ns.
+/// Host only: allocates at open(), throws on set-up errors.
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "scenario.hpp"
+#include "simbody_plant.hpp"
+#include "wbc/drivers/joint_emulator.hpp"
+
+namespace wbc::sim {
+
+/// A push at the pelvis origin (the in-process push scenario's), in bridge time.
+struct BridgePush {
+  double start_s = 0.0;  ///< bridge time
+  double duration_s = 0.2;
+  double force_N = 75.0;
+  PushDirection direction = PushDirection::kFront;
+};
+
+/// A wire fault on the state side (what the nodes send), by bridge cycle (drivers::FaultRule).
+struct BridgeFault {
+  drivers::FaultKind kind = drivers::FaultKind::kDrop;
+  std::string node = "0";  ///< a joint index 0..24, "imu", "ft_left" or "ft_right"
+  double from_s = 0.0;     ///< bridge time
+  std::uint64_t cycles = 0;  ///< 0: to the end
+  int param = 0;           ///< corrupt: the bit flipped; delay: cycles
+};
+
+struct BridgeConfig {
+  std::string urdf_path;  ///< the plant's URDF (required)
+  std::array<std::string, 4> interfaces{"vcan0", "vcan1", "vcan2", "vcan3"};
+  double duration_s = 10.0;     ///< bridge time at which the run ends
+  double gantry_s = 0.5;        ///< the plant is held until this bridge time
+  double first_contact_s = 0.2; ///< wall time per period before the first command arrives
+  double timeout_s = 10.0;      ///< wall time to wait for a command set once the firmware runs
+  std::vector<BridgePush> pushes;
+  std::vector<BridgeFault> faults;
+  std::string csv_path;  ///< "" = no log
+  int log_every = 5;
+  bool noise = false;
+  int latency_cycles = 0;
+};
+
+/// What a run did (ground truth: evaluation only; never sent to the firmware).
+struct BridgeResult {
+  std::uint64_t cycles = 0;               ///< periods of bridge time
+  std::uint64_t plant_cycles = 0;         ///< periods the plant was stepped
+  std::int64_t first_contact_cycle = -1;  ///< the first cycle with a command set
+  std::uint64_t missing_command_sets = 0; ///< after first contact: a period without every bus's command (must be 0)
+  std::uint64_t extra_command_frames = 0; ///< command frames beyond one per bus and period (must be 0)
+  bool firmware_silent = false;           ///< the run ended early: no command set within timeout_s
+  bool interrupted = false;               ///< stopped by the caller's stop flag
+  std::int64_t first_all_damping_cycle = -1;  ///< first cycle where every joint was commanded (or latched) in damping
+  bool fell = false;                      ///< base below 0.55 m or tilted > 0.5 rad (the in-process criterion)
+  double sole_slip_max_m = 0.0, sole_tilt_max_rad = 0.0;
+  double base_height_min_m = 10.0;
+  double wall_time_s = 0.0;
+  drivers::EmulatorBusCounters bus{};  ///< the nodes' counters, all buses
+  std::uint64_t latch_events = 0;
+};
+
+class SimBridge {
+ public:
+  /// Validates the config, builds the plant, opens the sockets. Throws std::invalid_argument
+  /// (bad config) or std::runtime_error (an interface cannot be opened) with a clear message.
+  explicit SimBridge(const BridgeConfig& config);
+  ~SimBridge();
+  /// The lockstep run until duration_s (or *stop becomes non-zero, or the firmware falls
+  /// silent). Progress lines go to progress (nullptr: none).
+  BridgeResult runLockstep(const volatile int* stop, std::FILE* progress);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The bus and node a --fault names ("0".."24", "imu", "ft_left", "ft_right"); false if none.
+bool bridgeNodeOf(const std::string& name, int& bus, int& node);
+
+}  // namespace wbc::sim

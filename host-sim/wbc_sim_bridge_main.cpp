@@ -1,0 +1,230 @@
+// wbc_sim_bridge: the Simbody plant served as the robot's CAN nodes on (v)can, in lockstep
+// with the firmware (sim_bridge.hpp; docs/firmware.md, "The bridge"). Run it beside
+//   wbc_board --ifaces IFACES --clock lockstep --at MS:balance ... --at END_MS:stop
+//
+//   wbc_sim_bridge [--ifaces wbcvcan0,wbcvcan1,wbcvcan2,wbcvcan3] [--duration 10] [--gantry 0.5]
+//                  [--push AT:DIR:FORCE:DURATION]... [--fault KIND:NODE:FROM[:CYCLES[:PARAM]]]...
+//                  [--csv PATH] [--log-every 5] [--noise] [--latency N] [--timeout 10]
+//                  [--first-contact 0.2] [--plant-urdf FILE]
+//
+// Prints key=value lines (the run's ground-truth figures and the nodes' counters) to stdout,
+// progress and errors to stderr.
+// Exit status: 0 the run reached its duration, 1 a set-up or run failure, 2 bad arguments,
+// 3 the firmware fell silent (no complete command set within --timeout), 130/143 SIGINT/SIGTERM.
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+#include "../drivers/apps/app_args.hpp"
+#include "scenario.hpp"
+#include "sim_bridge.hpp"
+
+namespace {
+
+using wbc::apps::ArgsMessage;
+using wbc::apps::ArgsStatus;
+
+volatile int g_signal = 0;
+extern "C" void onSignal(int s) { g_signal = s; }
+
+const char* usageText() {
+  return "usage: wbc_sim_bridge [options]\n"
+         "  --ifaces A,B,C,D     the four joint buses (default wbcvcan0..3, or $WBC_VCAN_IFACES)\n"
+         "  --duration S         bridge time at which the run ends, 0.01..86400 s (default 10)\n"
+         "  --gantry S           the plant is held at its initial state until this bridge time, 0..duration s\n"
+         "                       (default 0.5: the firmware starts, holds and hands over meanwhile)\n"
+         "  --push AT:DIR:F:D    a push at the pelvis from bridge time AT s, DIR front|back|left|right, F N\n"
+         "                       (0..5000) for D s (0.001..2); repeatable, up to 16\n"
+         "  --fault K:NODE:FROM[:CYCLES[:PARAM]]  a wire fault on what NODE sends, from bridge time FROM s for\n"
+         "                       CYCLES periods (0 or absent: to the end); K drop|corrupt|delay|duplicate,\n"
+         "                       NODE a joint 0..24 or imu|ft_left|ft_right, PARAM the bit (corrupt) or the\n"
+         "                       delay in periods; repeatable, up to 16\n"
+         "  --csv PATH           the ground-truth log (written as PATH.part, renamed when complete)\n"
+         "  --log-every N        log every N-th plant period, 1..1000000 (default 5)\n"
+         "  --noise              wbc_sim's realistic sensor noise\n"
+         "  --latency N          sensor latency, 0..50 periods (default 0)\n"
+         "  --timeout S          wall time to wait for a command set once the firmware runs, 0.01..600 s (default 10)\n"
+         "  --first-contact S    before the firmware's first command: wall time per period, 0.001..10 s (default 0.2)\n"
+         "  --plant-urdf FILE    the plant's URDF (default models/toro_like.urdf)\n"
+         "  --help\n"
+         "exit status: 0 the run reached its duration, 1 a set-up or run failure, 2 bad arguments,\n"
+         "             3 the firmware fell silent, 130/143 stopped by SIGINT/SIGTERM\n";
+}
+
+/// Splits "a:b:c" into at most max fields; the count.
+int splitFields(const std::string& text, std::string* out, int max) {
+  int n = 0;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t c = text.find(':', start);
+    if (n == max) return max + 1;
+    out[n++] = text.substr(start, c == std::string::npos ? std::string::npos : c - start);
+    if (c == std::string::npos) return n;
+    start = c + 1;
+  }
+}
+
+bool parsePush(const char* v, wbc::sim::BridgePush& p, ArgsMessage& msg) {
+  std::string f[4];
+  if (splitFields(v, f, 4) != 4) return msg.set("--push '%s': must be AT:DIR:FORCE:DURATION", v), false;
+  double x = 0.0;
+  if (!wbc::apps::parseNumber("--push AT", f[0].c_str(), 0.0, 86400.0, "s", x, msg)) return false;
+  p.start_s = x;
+  if (!wbc::sim::parsePushDirection(f[1], p.direction))
+    return msg.set("--push '%s': direction '%s' must be front, back, left or right", v, f[1].c_str()), false;
+  if (!wbc::apps::parseNumber("--push FORCE", f[2].c_str(), 0.0, 5000.0, "N", x, msg)) return false;
+  p.force_N = x;
+  if (!wbc::apps::parseNumber("--push DURATION", f[3].c_str(), 1e-3, 2.0, "s", x, msg)) return false;
+  p.duration_s = x;
+  return true;
+}
+
+bool parseFault(const char* v, wbc::sim::BridgeFault& fault, ArgsMessage& msg) {
+  std::string f[5];
+  const int n = splitFields(v, f, 5);
+  if (n < 3 || n > 5) return msg.set("--fault '%s': must be KIND:NODE:FROM[:CYCLES[:PARAM]]", v), false;
+  using wbc::drivers::FaultKind;
+  if (f[0] == "drop") fault.kind = FaultKind::kDrop;
+  else if (f[0] == "corrupt") fault.kind = FaultKind::kCorrupt;
+  else if (f[0] == "delay") fault.kind = FaultKind::kDelay;
+  else if (f[0] == "duplicate") fault.kind = FaultKind::kDuplicate;
+  else return msg.set("--fault '%s': kind '%s' must be drop, corrupt, delay or duplicate", v, f[0].c_str()), false;
+  int bus = 0, node = 0;
+  if (!wbc::sim::bridgeNodeOf(f[1], bus, node))
+    return msg.set("--fault '%s': node '%s' must be a joint 0..24, imu, ft_left or ft_right", v, f[1].c_str()), false;
+  fault.node = f[1];
+  double x = 0.0;
+  long long k = 0;
+  if (!wbc::apps::parseNumber("--fault FROM", f[2].c_str(), 0.0, 86400.0, "s", x, msg)) return false;
+  fault.from_s = x;
+  if (n >= 4 && !wbc::apps::parseInteger("--fault CYCLES", f[3].c_str(), 0, 100'000'000, "periods", k, msg)) return false;
+  fault.cycles = n >= 4 ? static_cast<std::uint64_t>(k) : 0;
+  if (n == 5 && !wbc::apps::parseInteger("--fault PARAM", f[4].c_str(), 0, 511, "", k, msg)) return false;
+  fault.param = n == 5 ? static_cast<int>(k) : (fault.kind == FaultKind::kDelay ? 1 : 0);
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  wbc::sim::BridgeConfig cfg;
+  cfg.urdf_path = wbc::sim::defaultUrdfPath();
+  ArgsMessage msg;
+  char names[4][wbc::apps::kNameCapacity] = {};
+  if (wbc::apps::defaultInterfaces(names, 4, msg) != 4) {
+    std::fprintf(stderr, "wbc_sim_bridge: %s\n", msg.text[0] ? msg.text : "$WBC_VCAN_IFACES must name 4 interfaces");
+    return 2;
+  }
+  const auto is_flag = [](const char* s) { return std::strcmp(s, "--noise") == 0; };
+  const auto is_option = [](const char* s) {
+    for (const char* o : {"--ifaces", "--duration", "--gantry", "--push", "--fault", "--csv", "--log-every", "--latency",
+                          "--timeout", "--first-contact", "--plant-urdf"})
+      if (std::strcmp(s, o) == 0) return true;
+    return false;
+  };
+  const auto on = [&](const char* o, const char* v) {
+    const std::string opt = o;
+    double x = 0.0;
+    long long n = 0;
+    if (opt == "--noise") {
+      cfg.noise = true;
+    } else if (opt == "--ifaces") {
+      if (wbc::apps::splitNames(o, v, names, 4, msg) != 4) {
+        if (msg.text[0] == '\0') msg.set("--ifaces '%s': needs 4 interfaces (one per joint bus)", v);
+        return false;
+      }
+    } else if (opt == "--duration") {
+      if (!wbc::apps::parseNumber(o, v, 0.01, 86400.0, "s", x, msg)) return false;
+      cfg.duration_s = x;
+    } else if (opt == "--gantry") {
+      if (!wbc::apps::parseNumber(o, v, 0.0, 86400.0, "s", x, msg)) return false;
+      cfg.gantry_s = x;
+    } else if (opt == "--push") {
+      if (cfg.pushes.size() >= 16) return msg.set("--push: at most 16"), false;
+      wbc::sim::BridgePush p;
+      if (!parsePush(v, p, msg)) return false;
+      cfg.pushes.push_back(p);
+    } else if (opt == "--fault") {
+      if (cfg.faults.size() >= 16) return msg.set("--fault: at most 16"), false;
+      wbc::sim::BridgeFault f;
+      if (!parseFault(v, f, msg)) return false;
+      cfg.faults.push_back(f);
+    } else if (opt == "--csv") {
+      if (v[0] == '\0') return msg.set("--csv '': an empty file name"), false;
+      cfg.csv_path = v;
+    } else if (opt == "--plant-urdf") {
+      if (v[0] == '\0') return msg.set("--plant-urdf '': an empty file name"), false;
+      cfg.urdf_path = v;
+    } else if (opt == "--log-every") {
+      if (!wbc::apps::parseInteger(o, v, 1, 1000000, "periods", n, msg)) return false;
+      cfg.log_every = static_cast<int>(n);
+    } else if (opt == "--latency") {
+      if (!wbc::apps::parseInteger(o, v, 0, 50, "periods", n, msg)) return false;
+      cfg.latency_cycles = static_cast<int>(n);
+    } else if (opt == "--timeout") {
+      if (!wbc::apps::parseNumber(o, v, 0.01, 600.0, "s", x, msg)) return false;
+      cfg.timeout_s = x;
+    } else if (opt == "--first-contact") {
+      if (!wbc::apps::parseNumber(o, v, 1e-3, 10.0, "s", x, msg)) return false;
+      cfg.first_contact_s = x;
+    }
+    return true;
+  };
+  const ArgsStatus st = wbc::apps::walkArgs(argc, argv, is_flag, is_option, on, msg);
+  if (st == ArgsStatus::kHelp) {
+    std::fputs(usageText(), stdout);
+    return 0;
+  }
+  if (st != ArgsStatus::kOk) {
+    std::fprintf(stderr, "wbc_sim_bridge: %s\n(--help lists the options)\n", msg.text);
+    return 2;
+  }
+  if (cfg.gantry_s >= cfg.duration_s) {
+    std::fprintf(stderr, "wbc_sim_bridge: --gantry %g s must be shorter than --duration %g s\n", cfg.gantry_s, cfg.duration_s);
+    return 2;
+  }
+  for (const wbc::sim::BridgePush& p : cfg.pushes)
+    if (p.start_s < cfg.gantry_s || p.start_s + p.duration_s > cfg.duration_s) {
+      std::fprintf(stderr, "wbc_sim_bridge: --push at %g s for %g s must lie between the gantry's release (%g s) and the end (%g s)\n",
+                   p.start_s, p.duration_s, cfg.gantry_s, cfg.duration_s);
+      return 2;
+    }
+  for (int b = 0; b < 4; ++b) cfg.interfaces[static_cast<std::size_t>(b)] = names[b];
+
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  try {
+    wbc::sim::SimBridge bridge(cfg);
+    std::fprintf(stderr, "wbc_sim_bridge: lockstep on %s,%s,%s,%s: %g s, gantry until %g s, %zu push(es), %zu fault(s)\n", names[0],
+                 names[1], names[2], names[3], cfg.duration_s, cfg.gantry_s, cfg.pushes.size(), cfg.faults.size());
+    const wbc::sim::BridgeResult r = bridge.runLockstep(&g_signal, stderr);
+    const auto u = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };
+    std::printf("mode=lockstep\ncycles=%llu\nplant_cycles=%llu\nfirst_contact_cycle=%lld\nmissing_command_sets=%llu\n", u(r.cycles),
+                u(r.plant_cycles), static_cast<long long>(r.first_contact_cycle), u(r.missing_command_sets));
+    std::printf("extra_command_frames=%llu\nfirmware_silent=%d\nfirst_all_damping_cycle=%lld\nfell=%d\n", u(r.extra_command_frames),
+                r.firmware_silent ? 1 : 0, static_cast<long long>(r.first_all_damping_cycle), r.fell ? 1 : 0);
+    std::printf("sole_slip_max_m=%.6g\nsole_tilt_max_rad=%.6g\nbase_height_min_m=%.6g\nwall_time_s=%.3f\n", r.sole_slip_max_m,
+                r.sole_tilt_max_rad, r.base_height_min_m, r.wall_time_s);
+    std::printf("commands_received=%llu\ncommands_accepted=%llu\ncrc_errors=%llu\nmalformed=%llu\nrepeated=%llu\nreordered=%llu\n",
+                u(r.bus.commands_received), u(r.bus.commands_accepted), u(r.bus.crc_errors), u(r.bus.malformed), u(r.bus.repeated),
+                u(r.bus.reordered));
+    std::printf("lost=%llu\nstale=%llu\nstates_sent=%llu\nsensor_frames_sent=%llu\nsend_failed=%llu\nqueue_overflows=%llu\n", u(r.bus.lost),
+                u(r.bus.stale), u(r.bus.states_sent), u(r.bus.sensor_frames_sent), u(r.bus.send_failed), u(r.bus.queue_overflows));
+    std::printf("latch_events=%llu\n", u(r.latch_events));
+    if (r.interrupted) return g_signal == SIGTERM ? 143 : 130;
+    if (r.firmware_silent) {
+      std::fprintf(stderr, "wbc_sim_bridge: the firmware fell silent at cycle %llu: no complete command set within %g s\n", u(r.cycles),
+                   cfg.timeout_s);
+      return 3;
+    }
+    return 0;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "wbc_sim_bridge: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "wbc_sim_bridge: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,144 @@
+#!/usr/bin/env bash
+# The firmware in the loop (docs/firmware.md, "The bridge"): wbc_board, unchanged, on real vcan
+# against wbc_sim_bridge (the Simbody plant as the robot's 25 joint drives, IMU and F/T sensors),
+# in lockstep. Every frame counter is asserted: no frame lost, corrupted, misordered, missing or
+# extra, on either side.
+#
+#   test_vcan_bridge.sh push   BRIDGE BOARD WBC_SIM OUTDIR
+#       GIVEN the plant held until 0.3 s (the firmware starts, holds, hands over at 0.3 s) WHEN the
+#       robot stands 10 s, is pushed 15 N s from the front (75 N, 0.2 s) and then from the left
+#       THEN it survives both (no fall, no sole slides > 5 mm or tilts > 0.02 rad, no damping) and
+#       its true CoM trace matches the in-process wbc_sim run of the same scenario within 1 mm
+#       (OUTDIR/push_com.png plots both); the in-process log is OUTDIR/reference (made here if
+#       missing; scripts/test-all.sh makes it natively before the VM starts)
+#   test_vcan_bridge.sh faults BRIDGE BOARD OUTDIR
+#       a joint's frames dropped for 2 cycles: it keeps balancing; a joint silenced, or the IMU's
+#       frames corrupted: every joint in damping within 3 cycles, a controlled damping collapse
+#   test_vcan_bridge.sh aarch64 BRIDGE BOARD_AARCH64 BROKER OUTDIR
+#       the cross-compiled aarch64 wbc_board under qemu-aarch64 (its CAN sockets opened by the
+#       native wbc_can_broker: qemu-user refuses the CAN socket options) balances 5 s
+# Exit 77 (skipped) without the interfaces, unless WBC_VCAN_REQUIRED=1 (then 1).
+set -uo pipefail
+mode=$1
+shift
+[ -n "${WBC_VCAN_IFACES:-}" ] || export WBC_VCAN_IFACES=wbcvcan0,wbcvcan1,wbcvcan2,wbcvcan3
+for i in ${WBC_VCAN_IFACES//,/ }; do
+  if [ ! -e "/sys/class/net/$i" ]; then
+    echo "vcan bridge test: interface $i missing"
+    [ "${WBC_VCAN_REQUIRED:-0}" = 1 ] && exit 1
+    exit 77
+  fi
+done
+echo "vcan bridge test ($mode): environment ${WBC_VCAN_ENV:-unknown}, interfaces $WBC_VCAN_IFACES"
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+value() { sed -n "s/^$2=//p" "$1" | head -1; }
+expect_eq() { local v; v=$(value "$1" "$2"); [ "$v" = "$3" ] || fail "$(basename "$1"): $2=$v, expected $3"; }
+expect_le_f() { local v; v=$(value "$1" "$2"); awk -v v="$v" -v m="$3" 'BEGIN { exit !(v != "" && v + 0 <= m + 0) }' || fail "$(basename "$1"): $2=$v, expected <= $3"; }
+clean_bridge() {  # clean_bridge BRIDGE_OUT: the bridge got every command frame, once, in order
+  for k in missing_command_sets extra_command_frames crc_errors malformed repeated reordered lost stale send_failed queue_overflows firmware_silent; do
+    expect_eq "$1" $k 0
+  done
+}
+clean_wire() {  # clean_wire BRIDGE_OUT BOARD_OUT: both sides saw every frame, once, in order
+  clean_bridge "$1"
+  for k in crc_errors wrong_source malformed repeated reordered lost unknown_id socket_drops tx_failed lockstep_rejected lockstep_timeouts; do
+    expect_eq "$2" $k 0
+  done
+}
+
+# run NAME SECONDS BOARD_ARGS BRIDGE_ARGS...: the bridge and the board side by side; OUT/NAME.*
+run() {
+  local name=$1 secs=$2 board_cmd=$3
+  shift 3
+  local end_ms
+  end_ms=$(awk -v s="$secs" 'BEGIN { printf "%d", s * 1000 + 0.5 }')
+  "$bridge" --duration "$secs" --gantry 0.3 --csv "$out/$name.csv" "$@" > "$out/$name.bridge.out" 2> "$out/$name.bridge.err" &
+  local bp=$!
+  # shellcheck disable=SC2086  # board_cmd is a word list (a qemu prefix and the binary)
+  $board_cmd --clock lockstep --at 300:balance --at "$end_ms":stop > "$out/$name.board.out" 2> "$out/$name.board.err"
+  local brc=$?
+  wait $bp
+  local rc=$?
+  echo "== $name: board exit $brc, bridge exit $rc"
+  grep -v ': t = ' "$out/$name.bridge.err"
+  grep -E 'FAULT|balance:|damping|stop' "$out/$name.board.err" | head -8
+  [ $brc -eq 0 ] || { fail "$name: the board exited $brc"; tail -20 "$out/$name.board.err"; }
+  [ $rc -eq 0 ] || fail "$name: the bridge exited $rc"
+  grep -E '^(fell|first_all_damping_cycle|sole_slip_max_m|sole_tilt_max_rad|wall_time_s)=' "$out/$name.bridge.out" | tr '\n' ' '
+  echo
+}
+
+case $mode in
+  push)
+    bridge=$1 board=$2 wbc_sim=$3 out=$4
+    mkdir -p "$out"
+    if [ ! -f "$out/reference/push_front.csv" ]; then
+      echo "== the in-process reference (wbc_sim, the same plant and controller)"
+      "$wbc_sim" --scenario push --push-direction front --push-start 10 --push2 left:13.5 --duration 16.8 --no-search --no-plots \
+        --out "$out/reference" --force > "$out/reference.log" 2>&1 || { cat "$out/reference.log"; fail "the in-process reference run failed"; exit 1; }
+    fi
+    # Bridge time = plant time + 0.3 s (the gantry).
+    run push 17.1 "$board" --push 10.3:front:75:0.2 --push 13.8:left:75:0.2
+    clean_wire "$out/push.bridge.out" "$out/push.board.out"
+    expect_eq "$out/push.bridge.out" fell 0
+    expect_eq "$out/push.bridge.out" first_all_damping_cycle -1
+    expect_le_f "$out/push.bridge.out" sole_slip_max_m 0.005
+    expect_le_f "$out/push.bridge.out" sole_tilt_max_rad 0.02
+    # The tolerance: the protocol's quantisation (0.01 N m torque, 1 mrad/s velocity, 1 urad
+    # position, 2.5 mm/s^2 acceleration) moves the CoM by micrometres; 1 mm leaves room for
+    # the push transients (measured: 0.03 mm) and still catches a one-cycle latency (> 1 mm).
+    /usr/bin/python3 "$(dirname "$0")/compare_bridge_log.py" "$out/push.csv" "$out/reference/push_front.csv" 0.001 0 "$out/push_com.png" ||
+      fail "the CoM over CAN differs from the in-process run by more than 1 mm"
+    ;;
+  faults)
+    bridge=$1 board=$2 out=$3
+    mkdir -p "$out"
+    # Joint 3 (left knee) is node 4 of bus 0. Faults start at bridge time 1.0 s (cycle 1000).
+    run drop 1.6 "$board" --fault drop:3:1.0:2
+    clean_bridge "$out/drop.bridge.out"
+    echo "drop: the board counted $(value "$out/drop.board.out" lost) lost and $(value "$out/drop.board.out" held_cycles) held joint frame(s)"
+    expect_eq "$out/drop.bridge.out" fell 0
+    expect_eq "$out/drop.bridge.out" first_all_damping_cycle -1
+    grep -q FAULT "$out/drop.board.err" && fail "drop: the board faulted on a 2-cycle gap"
+    for f in "silence:--fault drop:3:1.0" "corrupt_imu:--fault corrupt:imu:1.0:0:77"; do
+      name=${f%%:*}
+      # shellcheck disable=SC2086
+      run "$name" 1.6 "$board" ${f#*:}
+      d=$(value "$out/$name.bridge.out" first_all_damping_cycle)
+      if [ -z "$d" ] || [ "$d" -lt 1000 ] || [ "$d" -gt 1003 ]; then
+        fail "$name: every joint in damping at cycle $d; expected within 3 cycles of the fault at 1000"
+      else
+        echo "$name: every joint in damping $((d - 1000)) cycle(s) after the fault"
+      fi
+      grep -q FAULT "$out/$name.board.err" || fail "$name: the board did not log the fault"
+      # A controlled collapse: damped joints, logged, never a crash of either side.
+      tail -1 "$out/$name.csv" | awk -F, '{ exit !($16 == 25) }' || fail "$name: the log's last row does not show 25 joints in damping"
+    done
+    ;;
+  aarch64)
+    bridge=$1 board=$2 broker=$3 out=$4
+    mkdir -p "$out"
+    qemu=$(command -v qemu-aarch64-static || command -v qemu-aarch64) || { fail "no qemu-aarch64(-static)"; exit 1; }
+    [ -x "$board" ] || { fail "$board missing: build the aarch64-linux preset first (scripts/test-all.sh does, before this stage)"; exit 1; }
+    sock="$out/broker.sock"
+    "$broker" --socket "$sock" > "$out/broker.log" 2>&1 &
+    kp=$!
+    for _ in $(seq 100); do [ -S "$sock" ] && break; sleep 0.1; done
+    export WBC_CAN_BROKER=$sock
+    run aarch64 5.3 "$qemu -L /usr/aarch64-linux-gnu $board"
+    unset WBC_CAN_BROKER
+    kill $kp 2> /dev/null
+    wait $kp 2> /dev/null
+    clean_wire "$out/aarch64.bridge.out" "$out/aarch64.board.out"
+    expect_eq "$out/aarch64.bridge.out" fell 0
+    expect_eq "$out/aarch64.bridge.out" first_all_damping_cycle -1
+    expect_le_f "$out/aarch64.bridge.out" sole_slip_max_m 0.005
+    ;;
+  *)
+    echo "usage: test_vcan_bridge.sh push|faults|aarch64 ..."
+    exit 2
+    ;;
+esac
+[ $failures -eq 0 ] && echo "PASS" || echo "$failures failure(s)"
+[ $failures -eq 0 ]
