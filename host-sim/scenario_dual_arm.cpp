@@ -52,28 +52,6 @@ const BarPlacement& barPlacement(const std::string& urdf, double length_m) {
   return cached;
 }
 
-/// The bar's mass properties in a frame with axes R_W_O and origin at the bar frame origin.
-ObjectInertia barModel(const BarConfig& bar, const Matrix3& R_W_bar, const Matrix3& R_W_O) {
-  const Matrix3 R_O_bar = R_W_O.transpose() * R_W_bar;
-  BodyInertia rod;
-  rod.mass_kg = bar.mass_kg;
-  const double r = bar.radius_m, L = bar.length_m;
-  const Vector3 d(bar.mass_kg * (3 * r * r + L * L) / 12.0, 0.5 * bar.mass_kg * r * r, bar.mass_kg * (3 * r * r + L * L) / 12.0);
-  rod.inertia_com = R_O_bar * d.asDiagonal() * R_O_bar.transpose();
-  BodyInertia total = rod;
-  if (bar.payload_mass_kg > 0.0) {
-    BodyInertia p;
-    p.mass_kg = bar.payload_mass_kg;
-    p.com = R_O_bar * bar.payload_offset_bar_m;
-    p.inertia_com = 0.4 * bar.payload_mass_kg * bar.payload_radius_m * bar.payload_radius_m * Matrix3::Identity();
-    total = rod.combined(p);
-  }
-  ObjectInertia o;
-  o.mass_kg = total.mass_kg;
-  o.com_O_m = total.com;
-  o.inertia_com_O_kgm2 = total.inertia_com;
-  return o;
-}
 
 /// x(t) = e(t) A sin(w t + phase) on [0, T], with e a minimum-jerk fade-in over the first
 /// and a fade-out over the last Te seconds, so that it starts and ends at rest; and its rates.
@@ -597,6 +575,29 @@ class GraspScript final : public DualArmScript {
 };
 
 }  // namespace
+
+/// The bar's mass properties in a frame with axes R_W_O and origin at the bar frame origin.
+control::ObjectInertia barModel(const BarConfig& bar, const Matrix3& R_W_bar, const Matrix3& R_W_O) {
+  const Matrix3 R_O_bar = R_W_O.transpose() * R_W_bar;
+  BodyInertia rod;
+  rod.mass_kg = bar.mass_kg;
+  const double r = bar.radius_m, L = bar.length_m;
+  const Vector3 d(bar.mass_kg * (3 * r * r + L * L) / 12.0, 0.5 * bar.mass_kg * r * r, bar.mass_kg * (3 * r * r + L * L) / 12.0);
+  rod.inertia_com = R_O_bar * d.asDiagonal() * R_O_bar.transpose();
+  BodyInertia total = rod;
+  if (bar.payload_mass_kg > 0.0) {
+    BodyInertia p;
+    p.mass_kg = bar.payload_mass_kg;
+    p.com = R_O_bar * bar.payload_offset_bar_m;
+    p.inertia_com = 0.4 * bar.payload_mass_kg * bar.payload_radius_m * bar.payload_radius_m * Matrix3::Identity();
+    total = rod.combined(p);
+  }
+  control::ObjectInertia o;
+  o.mass_kg = total.mass_kg;
+  o.com_O_m = total.com;
+  o.inertia_com_O_kgm2 = total.inertia_com;
+  return o;
+}
 
 std::unique_ptr<ScenarioScript> makeDualArmScript(const ScenarioOptions& o) {
   switch (o.kind) {

@@ -82,5 +82,9 @@ class ScenarioScript {
 
 std::unique_ptr<ScenarioScript> makeBalanceScript(const ScenarioOptions& options);
 std::unique_ptr<ScenarioScript> makeDualArmScript(const ScenarioOptions& options);
+/// The bar's mass properties (rod and payload, as the plant builds them) in a frame with axes
+/// R_W_O and origin at the bar frame origin: what the dual-arm scenarios tell the controller at
+/// the grasp (and wbc_sim_bridge --print-grasp tells the firmware).
+control::ObjectInertia barModel(const BarConfig& bar, const Matrix3& R_W_bar, const Matrix3& R_W_O);
 
 }  // namespace wbc::sim

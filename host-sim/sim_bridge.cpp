@@ -8,7 +8,9 @@
 #include <stdexcept>
 
 #include "wbc/drivers/sensor_engine.hpp"
+#include "wbc/hal/clock.hpp"
 #include "wbc/drivers/sensor_protocol.hpp"
+#include "scenario_script.hpp"
 #include "wbc/robots/toro_like_balance.hpp"
 
 namespace wbc::sim {
@@ -61,6 +63,21 @@ struct SimBridge::Impl {
 
   /// Step 1 of a period: the nodes' measurements from the plant, then answers and time frames.
   void publish(std::uint64_t t_ns, std::uint64_t cycle, bool plant_running) {
+    measure();
+    std::array<drivers::CanFrame, drivers::proto::kMaxBuses> ticks{};
+    for (int b = 0; b < layout.num_buses; ++b) {
+      drivers::sensor::TickFrameData d;
+      d.counter = tick_counter;
+      d.plant_running = plant_running;
+      d.time_ns = t_ns;
+      (void)drivers::sensor::encodeTick(d, b, ticks[static_cast<std::size_t>(b)]);
+    }
+    ++tick_counter;
+    emu.sendDeferredAnswers(t_ns, cycle, ticks.data());
+  }
+
+  /// What the nodes report from now on: the plant's sensors.
+  void measure() {
     const SimbodyPlant::Snapshot& s = plant->sensors();
     for (int b = 0; b < layout.num_buses; ++b) {
       const drivers::BusLayout& bl = layout.buses[static_cast<std::size_t>(b)];
@@ -75,16 +92,6 @@ struct SimBridge::Impl {
     imu.linear_acceleration_imu_m_s2 = s.imu.linear_acceleration_imu_m_s2;
     emu.bus(drivers::kToroImuBus).setImuSample(imu);
     for (int i = 0; i < 2; ++i) emu.bus(drivers::kToroFtBus[i]).setForceTorqueSample(s.force_torque[static_cast<std::size_t>(i)].wrench_sensor);
-    std::array<drivers::CanFrame, drivers::proto::kMaxBuses> ticks{};
-    for (int b = 0; b < layout.num_buses; ++b) {
-      drivers::sensor::TickFrameData d;
-      d.counter = tick_counter;
-      d.plant_running = plant_running;
-      d.time_ns = t_ns;
-      (void)drivers::sensor::encodeTick(d, b, ticks[static_cast<std::size_t>(b)]);
-    }
-    ++tick_counter;
-    emu.sendDeferredAnswers(t_ns, cycle, ticks.data());
   }
 
   /// Step 2: waits until every bus has a command frame collected (wall timeout). Returns false
@@ -133,6 +140,56 @@ struct SimBridge::Impl {
     return c;
   }
 
+  /// Step 3 (while the plant runs): the push and the command over one period, the plant
+  /// stepped, then the ground-truth evaluation and the log row.
+  void stepPlant(std::uint64_t t_ns, const SimbodyPlant::Command& c, BridgeResult& r) {
+    const std::uint64_t period_ns = plant->controlPeriodNs();
+    if (r.plant_cycles == 0) {
+      const GroundTruth g0 = plant->truth();
+      for (int i = 0; i < 2; ++i) sole_xy0_[static_cast<std::size_t>(i)] = g0.sole_position_W[static_cast<std::size_t>(i)].head<2>();
+    }
+    const Eigen::Vector3d push = pushForce(static_cast<double>(t_ns) * 1e-9);
+    plant->setExternalForce(push);
+    plant->setCommand(c);
+    plant->step();  // ZOH over [t, t + period)
+    ++r.plant_cycles;
+
+    // ---- evaluation (ground truth) ----
+    const GroundTruth g = plant->truth();
+    const double tilt = std::acos(std::clamp(g.base_orientation_W.toRotationMatrix()(2, 2), -1.0, 1.0));
+    if (g.base_position_W.z() < 0.55 || tilt > 0.5) r.fell = true;
+    r.base_height_min_m = std::min(r.base_height_min_m, g.base_position_W.z());
+    std::array<double, 2> slip{}, sole_tilt{};
+    for (int i = 0; i < 2; ++i) {
+      const auto u = static_cast<std::size_t>(i);
+      slip[u] = (g.sole_position_W[u].head<2>() - sole_xy0_[u]).norm();
+      sole_tilt[u] = std::acos(std::clamp(g.sole_orientation_W[u].toRotationMatrix()(2, 2), -1.0, 1.0));
+      if (!g.foot_in_contact[u]) continue;
+      r.sole_slip_max_m = std::max(r.sole_slip_max_m, slip[u]);
+      r.sole_tilt_max_rad = std::max(r.sole_tilt_max_rad, sole_tilt[u]);
+    }
+    if (csv != nullptr && (r.plant_cycles - 1) % static_cast<std::uint64_t>(cfg.log_every) == 0) {
+      int damping = 0, latched = 0;
+      for (int j = 0; j < SimbodyPlant::kNumJoints; ++j) damping += c.mode[static_cast<std::size_t>(j)] == JointMode::kDamping;
+      for (int b = 0; b < layout.num_buses; ++b)
+        for (int n = 1; n <= emu.bus(b).numNodes(); ++n) latched += emu.bus(b).node(n).latched();
+      double obj_z = 0.0, fz_r = 0.0, fz_l = 0.0;
+      int grasped = 0;
+      if (plant->hasObject(PlantObject::kBar)) {  // true: the object on each hand
+        const ObjectTruth o = plant->objectTruth(PlantObject::kBar);
+        obj_z = o.position_W.z();
+        fz_r = o.hand[handIndex(Hand::kRight)].wrench_W[2];
+        fz_l = o.hand[handIndex(Hand::kLeft)].wrench_W[2];
+        grasped = plant->graspEngaged(Hand::kRight) && plant->graspEngaged(Hand::kLeft);
+      }
+      std::fprintf(csv, "%.6f,%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%d,%d,%.9g,%.6g,%.6g,%d\n",
+                   plant->time_s(), static_cast<double>(t_ns + period_ns) * 1e-9, g.com_W.x(), g.com_W.y(), g.com_W.z(),
+                   g.base_position_W.z(), tilt, g.foot_wrench_W[0][2], g.foot_wrench_W[1][2], slip[0], slip[1], sole_tilt[0],
+                   sole_tilt[1], push.x(), push.y(), damping, latched, obj_z, fz_r, fz_l, grasped);
+    }
+  }
+  std::array<Eigen::Vector2d, 2> sole_xy0_{};
+
   Eigen::Vector3d pushForce(double t_s) const {
     Eigen::Vector3d f = Eigen::Vector3d::Zero();
     for (const BridgePush& p : cfg.pushes)
@@ -141,7 +198,7 @@ struct SimBridge::Impl {
   }
 };
 
-SimBridge::SimBridge(const BridgeConfig& config) : impl_(std::make_unique<Impl>()) {
+SimBridge::SimBridge(const BridgeConfig& config, bool open_sockets) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.cfg = config;
   const auto bad = [](const std::string& what) { throw std::invalid_argument(what); };
@@ -161,8 +218,16 @@ SimBridge::SimBridge(const BridgeConfig& config) : impl_(std::make_unique<Impl>(
   so.sensor_noise = config.noise;
   so.sensor_latency_cycles = config.latency_cycles;
   configurePlantSensors(so, pc);  // wbc_sim's sensor model
+  SimbodyPlant::JointVector posture = toro_like::standingPosture();  // the in-process balancing start
+  if (!config.scenario.empty()) {
+    ScenarioOptions o;
+    if (!parseScenario(config.scenario, o.kind)) bad("unknown scenario '" + config.scenario + "'");
+    const std::unique_ptr<ScenarioScript> script = isDualArm(o.kind) ? makeDualArmScript(o) : makeBalanceScript(o);
+    script->configurePlant(pc);
+    posture = script->initialPosture();
+  }
   m.plant = std::make_unique<SimbodyPlant>(pc);
-  m.plant->reset(toro_like::standingPosture());  // the in-process scenarios' start
+  m.plant->reset(posture);
 
   const char* names[4];
   for (int b = 0; b < 4; ++b) names[b] = config.interfaces[static_cast<std::size_t>(b)].c_str();
@@ -176,6 +241,7 @@ SimBridge::SimBridge(const BridgeConfig& config) : impl_(std::make_unique<Impl>(
   ec.sensor_kind[static_cast<std::size_t>(drivers::kToroImuBus)] = static_cast<std::uint8_t>(drivers::sensor::SensorKind::kImu);
   for (int i = 0; i < 2; ++i)
     ec.sensor_kind[static_cast<std::size_t>(drivers::kToroFtBus[i])] = static_cast<std::uint8_t>(drivers::sensor::SensorKind::kForceTorque);
+  if (!open_sockets) return;
   const hal::HalStatus s = m.emu.open(ec, 0);
   if (s != hal::HalStatus::kOk)
     throw std::runtime_error("cannot open the CAN interfaces " + config.interfaces[0] + "," + config.interfaces[1] + "," +
@@ -198,7 +264,7 @@ SimBridge::SimBridge(const BridgeConfig& config) : impl_(std::make_unique<Impl>(
     if (m.csv == nullptr) throw std::runtime_error("cannot write " + config.csv_path + ".part: " + std::strerror(errno));
     std::fprintf(m.csv,
                  "t,t_bridge,com_x,com_y,com_z,base_z,tilt,fz_left,fz_right,slip_left,slip_right,sole_tilt_left,"
-                 "sole_tilt_right,push_fx,push_fy,damping_joints,latched_joints\n");
+                 "sole_tilt_right,push_fx,push_fy,damping_joints,latched_joints,obj_z,hand_fz_right,hand_fz_left,grasped\n");
   }
 }
 
@@ -212,7 +278,6 @@ BridgeResult SimBridge::runLockstep(const volatile int* stop, std::FILE* progres
   const std::uint64_t end_ns = toNs(m.cfg.duration_s);
   const std::uint64_t gantry_ns = toNs(m.cfg.gantry_s);
   const auto wall0 = std::chrono::steady_clock::now();
-  std::array<Eigen::Vector2d, 2> sole_xy0{};
   double next_progress = 1.0;
   for (std::uint64_t k = 0;; ++k) {
     const std::uint64_t t_ns = k * period_ns;
@@ -238,40 +303,7 @@ BridgeResult SimBridge::runLockstep(const volatile int* stop, std::FILE* progres
     const SimbodyPlant::Command c = m.plantCommand(all_damping);
     if (!running) continue;
     if (all_damping && r.first_all_damping_cycle < 0) r.first_all_damping_cycle = static_cast<std::int64_t>(k);
-    if (r.plant_cycles == 0) {
-      const GroundTruth g0 = m.plant->truth();
-      for (int i = 0; i < 2; ++i) sole_xy0[static_cast<std::size_t>(i)] = g0.sole_position_W[static_cast<std::size_t>(i)].head<2>();
-    }
-    const Eigen::Vector3d push = m.pushForce(static_cast<double>(t_ns) * 1e-9);
-    m.plant->setExternalForce(push);
-    m.plant->setCommand(c);
-    m.plant->step();  // ZOH over [t, t + period)
-    ++r.plant_cycles;
-
-    // ---- evaluation (ground truth) ----
-    const GroundTruth g = m.plant->truth();
-    const double tilt = std::acos(std::clamp(g.base_orientation_W.toRotationMatrix()(2, 2), -1.0, 1.0));
-    if (g.base_position_W.z() < 0.55 || tilt > 0.5) r.fell = true;
-    r.base_height_min_m = std::min(r.base_height_min_m, g.base_position_W.z());
-    std::array<double, 2> slip{}, sole_tilt{};
-    for (int i = 0; i < 2; ++i) {
-      const auto u = static_cast<std::size_t>(i);
-      slip[u] = (g.sole_position_W[u].head<2>() - sole_xy0[u]).norm();
-      sole_tilt[u] = std::acos(std::clamp(g.sole_orientation_W[u].toRotationMatrix()(2, 2), -1.0, 1.0));
-      if (!g.foot_in_contact[u]) continue;
-      r.sole_slip_max_m = std::max(r.sole_slip_max_m, slip[u]);
-      r.sole_tilt_max_rad = std::max(r.sole_tilt_max_rad, sole_tilt[u]);
-    }
-    if (m.csv != nullptr && (r.plant_cycles - 1) % static_cast<std::uint64_t>(m.cfg.log_every) == 0) {
-      int damping = 0, latched = 0;
-      for (int j = 0; j < SimbodyPlant::kNumJoints; ++j) damping += c.mode[static_cast<std::size_t>(j)] == JointMode::kDamping;
-      for (int b = 0; b < m.layout.num_buses; ++b)
-        for (int n = 1; n <= m.emu.bus(b).numNodes(); ++n) latched += m.emu.bus(b).node(n).latched();
-      std::fprintf(m.csv, "%.6f,%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%d,%d\n", m.plant->time_s(),
-                   static_cast<double>(t_ns + period_ns) * 1e-9, g.com_W.x(), g.com_W.y(), g.com_W.z(), g.base_position_W.z(), tilt,
-                   g.foot_wrench_W[0][2], g.foot_wrench_W[1][2], slip[0], slip[1], sole_tilt[0], sole_tilt[1], push.x(), push.y(),
-                   damping, latched);
-    }
+    m.stepPlant(t_ns, c, r);
     if (progress != nullptr && static_cast<double>(t_ns) * 1e-9 >= next_progress) {
       std::fprintf(progress, "wbc_sim_bridge: t = %.0f s of %.0f s\n", static_cast<double>(t_ns) * 1e-9, m.cfg.duration_s);
       std::fflush(progress);
@@ -279,6 +311,26 @@ BridgeResult SimBridge::runLockstep(const volatile int* stop, std::FILE* progres
     }
   }
   (void)period_s;
+  finish(r, wall0);
+  return r;
+}
+
+std::string SimBridge::graspCommand(double ramp_s) const {
+  const Impl& m = *impl_;
+  if (!m.plant->hasObject(PlantObject::kBar)) return "";
+  const ObjectTruth o = m.plant->objectTruth(PlantObject::kBar);
+  const control::ObjectInertia b = barModel(m.plant->config().bar, o.orientation_W.toRotationMatrix(), Matrix3::Identity());
+  const Matrix3& I = b.inertia_com_O_kgm2;
+  char text[320];
+  std::snprintf(text, sizeof text, "grasp:%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%g", b.mass_kg, b.com_O_m.x(), b.com_O_m.y(),
+                b.com_O_m.z(), I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2), ramp_s);
+  return text;
+}
+
+void SimBridge::finish(BridgeResult& r, std::chrono::steady_clock::time_point wall0) {
+  Impl& m = *impl_;
+  r.has_bar = m.plant->hasObject(PlantObject::kBar);
+  r.bar_grasped_at_end = r.has_bar && m.plant->graspEngaged(Hand::kRight) && m.plant->graspEngaged(Hand::kLeft);
   r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   r.bus = m.emu.totalCounters();
   r.latch_events = m.emu.totalLatchEvents();
@@ -289,6 +341,60 @@ BridgeResult SimBridge::runLockstep(const volatile int* stop, std::FILE* progres
     if (!ok || !closed || std::rename((m.cfg.csv_path + ".part").c_str(), m.cfg.csv_path.c_str()) != 0)
       throw std::runtime_error("cannot write " + m.cfg.csv_path + ": " + std::strerror(errno));
   }
+}
+
+BridgeResult SimBridge::runRealtime(const volatile int* stop, std::FILE* progress) {
+  Impl& m = *impl_;
+  BridgeResult r;
+  r.mode_realtime = true;
+  for (int b = 0; b < m.layout.num_buses; ++b) m.emu.bus(b).setDeferredAnswers(false);  // answers at once, as drives do
+  hal::MonotonicClock clock;
+  const std::uint64_t period_ns = m.plant->controlPeriodNs();
+  const std::uint64_t end_ns = toNs(m.cfg.duration_s);
+  const std::uint64_t gantry_ns = toNs(m.cfg.gantry_s);
+  const auto wall0 = std::chrono::steady_clock::now();
+  const std::uint64_t start = clock.nowNs();
+  std::uint64_t next = period_ns;  // bridge time of the next plant period
+  double next_progress = 1.0;
+  m.measure();
+  for (std::uint64_t k = 0;;) {
+    const std::uint64_t now = clock.nowNs() - start;
+    m.emu.waitReadable(next > now ? static_cast<std::int64_t>(next - now) : 0);
+    const std::uint64_t t_ns = clock.nowNs() - start;
+    m.emu.service(t_ns, k);  // every command answered on arrival, with the plant's latest state
+    if (r.first_contact_cycle < 0 && m.emu.totalCounters().commands_accepted > 0) r.first_contact_cycle = static_cast<std::int64_t>(k);
+    if (t_ns < next) continue;
+    // One plant period at wall-clock pace, with the nodes' latest commands.
+    bool all_damping = false;
+    const SimbodyPlant::Command c = m.plantCommand(all_damping);
+    const std::uint64_t period_start = next - period_ns;
+    if (period_start >= gantry_ns) {
+      if (all_damping && r.first_all_damping_cycle < 0) r.first_all_damping_cycle = static_cast<std::int64_t>(k);
+      m.stepPlant(period_start, c, r);
+      m.measure();
+    }
+    ++k;
+    r.cycles = k;
+    next += period_ns;
+    const std::uint64_t done = clock.nowNs() - start;
+    if (done > next) {  // the plant could not keep real time: count, and skip the lost periods
+      ++r.realtime_overruns;
+      const std::uint64_t behind = (done - next) / period_ns;
+      r.realtime_skipped_periods += behind;
+      next += behind * period_ns;
+    }
+    if (next > end_ns) break;
+    if (stop != nullptr && *stop != 0) {
+      r.interrupted = true;
+      break;
+    }
+    if (progress != nullptr && static_cast<double>(t_ns) * 1e-9 >= next_progress) {
+      std::fprintf(progress, "wbc_sim_bridge: t = %.0f s of %.0f s\n", static_cast<double>(t_ns) * 1e-9, m.cfg.duration_s);
+      std::fflush(progress);
+      next_progress += 1.0;
+    }
+  }
+  finish(r, wall0);
   return r;
 }
 

@@ -9,6 +9,7 @@
 /// drive watchdog and latch, fault injector), with their motion and sensor values taken from the
 /// plant and their answers deferred until the plant has stepped.
 ///
+/// Real time (runRealtime): the plant at wall-clock pace, the firmware on its own timer.
 /// Lockstep (runLockstep): for each period, at bridge time t
 ///   1. every bus's state frames (the plant at t, answering the last command) and then its time
 ///      frame for t (sensor::TickFrameData) go out; the firmware's lockstep clock
@@ -21,6 +22,7 @@
 /// holds and hands over to balancing while the robot stands still; the plant's time is the
 /// bridge's minus gantry_ns.
 /// Host only: allocates at open(), throws on set-up errors.
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
@@ -61,6 +63,11 @@ struct BridgeConfig {
   double timeout_s = 10.0;      ///< wall time to wait for a command set once the firmware runs
   std::vector<BridgePush> pushes;
   std::vector<BridgeFault> faults;
+  /// The in-process scenario whose plant set-up (objects, table, initial posture) the plant
+  /// takes: "" or a balancing one: the robot alone in toro_like::standingPosture(); a dual-arm
+  /// one (e.g. exp_b): its bar or box, table and posture. What the controller is told comes from
+  /// the firmware's commands (wbc_board --at), not from here.
+  std::string scenario;
   std::string csv_path;  ///< "" = no log
   int log_every = 5;
   bool noise = false;
@@ -80,22 +87,38 @@ struct BridgeResult {
   bool fell = false;                      ///< base below 0.55 m or tilted > 0.5 rad (the in-process criterion)
   double sole_slip_max_m = 0.0, sole_tilt_max_rad = 0.0;
   double base_height_min_m = 10.0;
+  bool has_bar = false;
+  bool bar_grasped_at_end = false;  ///< both hands' grasps engaged when the run ended
   double wall_time_s = 0.0;
+  bool mode_realtime = false;
+  std::uint64_t realtime_overruns = 0;        ///< real time: plant periods that ended after the next one was due
+  std::uint64_t realtime_skipped_periods = 0; ///< real time: periods lost to being behind (the plant's time then lags)
   drivers::EmulatorBusCounters bus{};  ///< the nodes' counters, all buses
   std::uint64_t latch_events = 0;
 };
 
 class SimBridge {
  public:
-  /// Validates the config, builds the plant, opens the sockets. Throws std::invalid_argument
+  /// Validates the config, builds the plant, opens the sockets (unless open_sockets is false:
+  /// the plant only, e.g. for graspCommand()). Throws std::invalid_argument
   /// (bad config) or std::runtime_error (an interface cannot be opened) with a clear message.
-  explicit SimBridge(const BridgeConfig& config);
+  explicit SimBridge(const BridgeConfig& config, bool open_sockets = true);
   ~SimBridge();
   /// The lockstep run until duration_s (or *stop becomes non-zero, or the firmware falls
   /// silent). Progress lines go to progress (nullptr: none).
   BridgeResult runLockstep(const volatile int* stop, std::FILE* progress);
+  /// Real time: the plant steps every period of CLOCK_MONOTONIC with the nodes' latest
+  /// commands, and every command is answered on arrival with the plant's latest state (the
+  /// firmware runs on its own timer, --clock monotonic). Where the plant cannot keep up, the
+  /// lost periods are skipped and counted (realtime_overruns): run lockstep there.
+  BridgeResult runRealtime(const volatile int* stop, std::FILE* progress);
+  /// With a bar: the firmware's grasp command for it ("grasp:M,CX,CY,CZ,IXX,IYY,IZZ,IXY,IXZ,IYZ,T"
+  /// with T = ramp_s: the bar's mass properties about the bar frame origin in W axes, as the
+  /// in-process dual-arm scenarios give them); "" without a bar.
+  std::string graspCommand(double ramp_s) const;
 
  private:
+  void finish(BridgeResult& r, std::chrono::steady_clock::time_point wall0);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

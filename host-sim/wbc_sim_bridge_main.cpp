@@ -10,12 +10,14 @@
 // Prints key=value lines (the run's ground-truth figures and the nodes' counters) to stdout,
 // progress and errors to stderr.
 // Exit status: 0 the run reached its duration, 1 a set-up or run failure, 2 bad arguments,
-// 3 the firmware fell silent (no complete command set within --timeout), 130/143 SIGINT/SIGTERM.
+// 3 the firmware fell silent (no complete command set within --timeout), 4 the plant's URDF is
+// rejected or is not the firmware's robot (without --plant-differs), 130/143 SIGINT/SIGTERM.
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "../drivers/apps/app_args.hpp"
 #include "scenario.hpp"
@@ -31,6 +33,9 @@ extern "C" void onSignal(int s) { g_signal = s; }
 
 const char* usageText() {
   return "usage: wbc_sim_bridge [options]\n"
+         "  --mode M             lockstep (default: the firmware's cycle released by the bridge's time frames,\n"
+         "                       wbc_board --clock lockstep) or realtime (the plant at wall-clock pace, the\n"
+         "                       firmware on its own timer; where the machine keeps up)\n"
          "  --ifaces A,B,C,D     the four joint buses (default wbcvcan0..3, or $WBC_VCAN_IFACES)\n"
          "  --duration S         bridge time at which the run ends, 0.01..86400 s (default 10)\n"
          "  --gantry S           the plant is held at its initial state until this bridge time, 0..duration s\n"
@@ -41,16 +46,24 @@ const char* usageText() {
          "                       CYCLES periods (0 or absent: to the end); K drop|corrupt|delay|duplicate,\n"
          "                       NODE a joint 0..24 or imu|ft_left|ft_right, PARAM the bit (corrupt) or the\n"
          "                       delay in periods; repeatable, up to 16\n"
+         "  --scenario NAME      the plant set-up of that wbc_sim scenario: its object, table and initial posture\n"
+         "                       (default: the robot alone, standing); the firmware's commands do the rest\n"
+         "  --print-grasp        print the firmware's grasp command for the scenario's bar (wbc_board --at\n"
+         "                       MS:grasp:...) and exit\n"
          "  --csv PATH           the ground-truth log (written as PATH.part, renamed when complete)\n"
          "  --log-every N        log every N-th plant period, 1..1000000 (default 5)\n"
          "  --noise              wbc_sim's realistic sensor noise\n"
          "  --latency N          sensor latency, 0..50 periods (default 0)\n"
          "  --timeout S          wall time to wait for a command set once the firmware runs, 0.01..600 s (default 10)\n"
          "  --first-contact S    before the firmware's first command: wall time per period, 0.001..10 s (default 0.2)\n"
-         "  --plant-urdf FILE    the plant's URDF (default models/toro_like.urdf)\n"
+         "  --plant-urdf FILE    the plant's URDF (default models/toro_like.urdf); it must be the robot compiled\n"
+         "                       into the firmware\n"
+         "  --plant-differs      the plant deliberately differs from the firmware's model: the differences are\n"
+         "                       printed instead of refused\n"
          "  --help\n"
          "exit status: 0 the run reached its duration, 1 a set-up or run failure, 2 bad arguments,\n"
-         "             3 the firmware fell silent, 130/143 stopped by SIGINT/SIGTERM\n";
+         "             3 the firmware fell silent, 4 the plant's URDF is rejected or is not the firmware's robot,\n"
+         "             130/143 stopped by SIGINT/SIGTERM\n";
 }
 
 /// Splits "a:b:c" into at most max fields; the count.
@@ -110,6 +123,7 @@ bool parseFault(const char* v, wbc::sim::BridgeFault& fault, ArgsMessage& msg) {
 
 int main(int argc, char** argv) {
   wbc::sim::BridgeConfig cfg;
+  bool realtime = false;
   cfg.urdf_path = wbc::sim::defaultUrdfPath();
   ArgsMessage msg;
   char names[4][wbc::apps::kNameCapacity] = {};
@@ -117,10 +131,14 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "wbc_sim_bridge: %s\n", msg.text[0] ? msg.text : "$WBC_VCAN_IFACES must name 4 interfaces");
     return 2;
   }
-  const auto is_flag = [](const char* s) { return std::strcmp(s, "--noise") == 0; };
+  bool plant_differs = false;
+  bool print_grasp = false;
+  const auto is_flag = [](const char* s) {
+    return std::strcmp(s, "--noise") == 0 || std::strcmp(s, "--plant-differs") == 0 || std::strcmp(s, "--print-grasp") == 0;
+  };
   const auto is_option = [](const char* s) {
     for (const char* o : {"--ifaces", "--duration", "--gantry", "--push", "--fault", "--csv", "--log-every", "--latency",
-                          "--timeout", "--first-contact", "--plant-urdf"})
+                          "--timeout", "--first-contact", "--plant-urdf", "--mode", "--scenario"})
       if (std::strcmp(s, o) == 0) return true;
     return false;
   };
@@ -130,6 +148,18 @@ int main(int argc, char** argv) {
     long long n = 0;
     if (opt == "--noise") {
       cfg.noise = true;
+    } else if (opt == "--plant-differs") {
+      plant_differs = true;
+    } else if (opt == "--print-grasp") {
+      print_grasp = true;
+    } else if (opt == "--scenario") {
+      wbc::sim::ScenarioKind k{};
+      if (!wbc::sim::parseScenario(v, k)) return msg.set("--scenario '%s': must be one of stand, sway, push, single, grasp, exp_a, exp_b, exp_c, sweep, combined", v), false;
+      cfg.scenario = v;
+    } else if (opt == "--mode") {
+      if (std::strcmp(v, "lockstep") == 0) realtime = false;
+      else if (std::strcmp(v, "realtime") == 0) realtime = true;
+      else return msg.set("--mode '%s': must be lockstep or realtime", v), false;
     } else if (opt == "--ifaces") {
       if (wbc::apps::splitNames(o, v, names, 4, msg) != 4) {
         if (msg.text[0] == '\0') msg.set("--ifaces '%s': needs 4 interfaces (one per joint bus)", v);
@@ -192,16 +222,43 @@ int main(int argc, char** argv) {
       return 2;
     }
   for (int b = 0; b < 4; ++b) cfg.interfaces[static_cast<std::size_t>(b)] = names[b];
+  // The plant must be the robot compiled into the firmware (as for wbc_sim), unless declared.
+  try {
+    const std::vector<std::string> d = wbc::sim::compareWithControllerModel(cfg.urdf_path);
+    if (!d.empty() && !plant_differs) {
+      std::fprintf(stderr,
+                   "wbc_sim_bridge: the plant's URDF %s is not the robot compiled into the firmware (generated from %s): %s%s\n"
+                   "(--plant-differs runs it anyway, for a model-error study)\n",
+                   cfg.urdf_path.c_str(), wbc::sim::controllerModelSource().c_str(), d.front().c_str(),
+                   d.size() > 1 ? (" (and " + std::to_string(d.size() - 1) + " more differences)").c_str() : "");
+      return 4;
+    }
+    for (const std::string& line : d) std::fprintf(stderr, "wbc_sim_bridge: model error (--plant-differs): %s\n", line.c_str());
+  } catch (const wbc::sim::ModelMismatchError& e) {
+    std::fprintf(stderr, "wbc_sim_bridge: %s\n", e.what());
+    return 4;
+  }
 
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   try {
-    wbc::sim::SimBridge bridge(cfg);
-    std::fprintf(stderr, "wbc_sim_bridge: lockstep on %s,%s,%s,%s: %g s, gantry until %g s, %zu push(es), %zu fault(s)\n", names[0],
-                 names[1], names[2], names[3], cfg.duration_s, cfg.gantry_s, cfg.pushes.size(), cfg.faults.size());
-    const wbc::sim::BridgeResult r = bridge.runLockstep(&g_signal, stderr);
+    if (print_grasp) cfg.interfaces = {"", "", "", ""};  // no sockets: the plant only
+    wbc::sim::SimBridge bridge(cfg, !print_grasp);
+    if (print_grasp) {
+      const std::string g = bridge.graspCommand(0.5);
+      if (g.empty()) {
+        std::fprintf(stderr, "wbc_sim_bridge: --print-grasp: the plant has no bar (give --scenario grasp, exp_a, exp_b, exp_c, sweep or combined)\n");
+        return 2;
+      }
+      std::printf("%s\n", g.c_str());
+      return 0;
+    }
+    std::fprintf(stderr, "wbc_sim_bridge: %s on %s,%s,%s,%s: %g s, gantry until %g s, %zu push(es), %zu fault(s)\n",
+                 realtime ? "real time" : "lockstep", names[0], names[1], names[2], names[3], cfg.duration_s, cfg.gantry_s,
+                 cfg.pushes.size(), cfg.faults.size());
+    const wbc::sim::BridgeResult r = realtime ? bridge.runRealtime(&g_signal, stderr) : bridge.runLockstep(&g_signal, stderr);
     const auto u = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };
-    std::printf("mode=lockstep\ncycles=%llu\nplant_cycles=%llu\nfirst_contact_cycle=%lld\nmissing_command_sets=%llu\n", u(r.cycles),
+    std::printf("mode=%s\ncycles=%llu\nplant_cycles=%llu\nfirst_contact_cycle=%lld\nmissing_command_sets=%llu\n", realtime ? "realtime" : "lockstep", u(r.cycles),
                 u(r.plant_cycles), static_cast<long long>(r.first_contact_cycle), u(r.missing_command_sets));
     std::printf("extra_command_frames=%llu\nfirmware_silent=%d\nfirst_all_damping_cycle=%lld\nfell=%d\n", u(r.extra_command_frames),
                 r.firmware_silent ? 1 : 0, static_cast<long long>(r.first_all_damping_cycle), r.fell ? 1 : 0);
@@ -213,6 +270,10 @@ int main(int argc, char** argv) {
     std::printf("lost=%llu\nstale=%llu\nstates_sent=%llu\nsensor_frames_sent=%llu\nsend_failed=%llu\nqueue_overflows=%llu\n", u(r.bus.lost),
                 u(r.bus.stale), u(r.bus.states_sent), u(r.bus.sensor_frames_sent), u(r.bus.send_failed), u(r.bus.queue_overflows));
     std::printf("latch_events=%llu\n", u(r.latch_events));
+    if (r.has_bar) std::printf("bar_grasped_at_end=%d\n", r.bar_grasped_at_end ? 1 : 0);
+    if (realtime)
+      std::printf("realtime_overruns=%llu\nrealtime_skipped_periods=%llu\nreal_time_factor=%.3f\n", u(r.realtime_overruns),
+                  u(r.realtime_skipped_periods), r.wall_time_s > 0.0 ? static_cast<double>(r.plant_cycles) * 1e-3 / r.wall_time_s : 0.0);
     if (r.interrupted) return g_signal == SIGTERM ? 143 : 130;
     if (r.firmware_silent) {
       std::fprintf(stderr, "wbc_sim_bridge: the firmware fell silent at cycle %llu: no complete command set within %g s\n", u(r.cycles),

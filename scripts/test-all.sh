@@ -14,7 +14,9 @@
 #   cortex-m7      configure + build (the POST_BUILD symbol check fails the build if an image
 #                  links a real allocator or exception machinery) + ctest under qemu-system-arm
 #   vcan           the SocketCAN tests (ctest -L vcan) on real vcan: native where the kernel has
-#                  it, otherwise in a small qemu VM (scripts/vcan-run.sh)
+#                  it, otherwise in a small qemu VM (scripts/vcan-run.sh); among them the firmware
+#                  in the loop (wbc_board against wbc_sim_bridge; its aarch64 case needs the
+#                  aarch64-linux stage's wbc_board)
 #   fuzz           libFuzzer targets (clang, ASan + UBSan): saved corpus + a short bounded session
 #
 # Environment: WBC_FRESH=1 reconfigures every preset from scratch (cmake --fresh);
@@ -66,6 +68,10 @@ preset_stage() { # configure + build + test one CMake preset
 vcan_stage() { # the SocketCAN tests (ctest -L vcan) via scripts/vcan-run.sh: native vcan where the
   # kernel has it, else a small qemu VM; on the host-release build (configured here if missing)
   [ -f build/host-release/CMakeCache.txt ] || step configure cmake --preset host-release || return 1
+  # The in-process reference of the firmware-in-the-loop push test, natively (seconds; the VM
+  # would take minutes): tests/host/test_vcan_bridge.sh.
+  step build cmake --build build/host-release -j"$JOBS" || return 1
+  step bridge-reference bash tests/host/test_vcan_bridge.sh reference build/host-release/host-sim/wbc_sim build/host-release/bridge_runs || return 1
   step vcan bash scripts/vcan-run.sh --build-dir build/host-release
 }
 

@@ -147,6 +147,9 @@ set_tests_properties(${wbc_host_tests} PROPERTIES
 if(TARGET wbc_sim_bridge)
   set(_bridge_sh ${CMAKE_CURRENT_SOURCE_DIR}/test_vcan_bridge.sh)
   set(_bridge_out ${CMAKE_BINARY_DIR}/bridge_runs)
+  add_test(NAME test_wbc_sim_bridge_errors
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_wbc_sim_bridge_errors.sh $<TARGET_FILE:wbc_sim_bridge>
+                   ${PROJECT_SOURCE_DIR}/models/toro_like.urdf)
   add_test(NAME test_vcan_bridge_push
            COMMAND bash ${_bridge_sh} push $<TARGET_FILE:wbc_sim_bridge> $<TARGET_FILE:wbc_board> $<TARGET_FILE:wbc_sim> ${_bridge_out})
   add_test(NAME test_vcan_bridge_faults
@@ -154,6 +157,11 @@ if(TARGET wbc_sim_bridge)
   add_test(NAME test_vcan_bridge_aarch64
            COMMAND bash ${_bridge_sh} aarch64 $<TARGET_FILE:wbc_sim_bridge> ${PROJECT_SOURCE_DIR}/build/aarch64-linux/drivers/wbc_board
                    $<TARGET_FILE:wbc_can_broker> ${_bridge_out})
-  set_tests_properties(test_vcan_bridge_push test_vcan_bridge_faults test_vcan_bridge_aarch64 PROPERTIES
+  add_test(NAME test_vcan_bridge_dualarm
+           COMMAND bash ${_bridge_sh} dualarm $<TARGET_FILE:wbc_sim_bridge> $<TARGET_FILE:wbc_board> ${_bridge_out})
+  add_test(NAME test_vcan_bridge_realtime
+           COMMAND bash ${_bridge_sh} realtime $<TARGET_FILE:wbc_sim_bridge> $<TARGET_FILE:wbc_board> ${_bridge_out})
+  set_tests_properties(test_vcan_bridge_push test_vcan_bridge_faults test_vcan_bridge_aarch64 test_vcan_bridge_dualarm
+                       test_vcan_bridge_realtime PROPERTIES
                        LABELS vcan SKIP_RETURN_CODE 77 RESOURCE_LOCK wbc_vcan TIMEOUT 1500)
 endif()

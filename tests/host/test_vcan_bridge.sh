@@ -14,13 +14,34 @@
 #   test_vcan_bridge.sh faults BRIDGE BOARD OUTDIR
 #       a joint's frames dropped for 2 cycles: it keeps balancing; a joint silenced, or the IMU's
 #       frames corrupted: every joint in damping within 3 cycles, a controlled damping collapse
+#   test_vcan_bridge.sh dualarm BRIDGE BOARD OUTDIR
+#       experiment B's start: the firmware takes the bar (4 kg payload), lifts it 8 cm and steps
+#       the load share to 0.25: bar held, true share 0.24..0.32 (in-process: 0.286), no fault
 #   test_vcan_bridge.sh aarch64 BRIDGE BOARD_AARCH64 BROKER OUTDIR
 #       the cross-compiled aarch64 wbc_board under qemu-aarch64 (its CAN sockets opened by the
 #       native wbc_can_broker: qemu-user refuses the CAN socket options) balances 5 s
+#   test_vcan_bridge.sh realtime BRIDGE BOARD OUTDIR
+#       the plant at wall-clock pace, the firmware on its own timer: on native vcan it balances
+#       3 s with no overrun; in the VM (which cannot keep 1 kHz) the firmware at 10 ms starts,
+#       finds every node and holds the held plant
+#   test_vcan_bridge.sh reference WBC_SIM OUTDIR
+#       only the in-process reference of the push case (no vcan needed; natively it takes
+#       seconds, in the VM minutes)
 # Exit 77 (skipped) without the interfaces, unless WBC_VCAN_REQUIRED=1 (then 1).
 set -uo pipefail
 mode=$1
 shift
+reference() {  # reference WBC_SIM OUTDIR: made anew unless newer than the wbc_sim binary
+  if [ -f "$2/reference/push_front.csv" ] && [ "$2/reference/push_front.csv" -nt "$1" ]; then return 0; fi
+  echo "== the in-process reference (wbc_sim, the same plant and controller)"
+  mkdir -p "$2"
+  "$1" --scenario push --push-direction front --push-start 10 --push2 left:13.5 --duration 16.8 --no-search --no-plots \
+    --out "$2/reference" --force > "$2/reference.log" 2>&1 || { cat "$2/reference.log"; echo "FAIL: the in-process reference run failed"; return 1; }
+}
+if [ "$mode" = reference ]; then
+  reference "$1" "$2"
+  exit
+fi
 [ -n "${WBC_VCAN_IFACES:-}" ] || export WBC_VCAN_IFACES=wbcvcan0,wbcvcan1,wbcvcan2,wbcvcan3
 for i in ${WBC_VCAN_IFACES//,/ }; do
   if [ ! -e "/sys/class/net/$i" ]; then
@@ -31,6 +52,7 @@ for i in ${WBC_VCAN_IFACES//,/ }; do
 done
 echo "vcan bridge test ($mode): environment ${WBC_VCAN_ENV:-unknown}, interfaces $WBC_VCAN_IFACES"
 failures=0
+export MPLCONFIGDIR=${MPLCONFIGDIR:-$(mktemp -d)}  # matplotlib in the VM: no writable home
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 value() { sed -n "s/^$2=//p" "$1" | head -1; }
 expect_eq() { local v; v=$(value "$1" "$2"); [ "$v" = "$3" ] || fail "$(basename "$1"): $2=$v, expected $3"; }
@@ -73,11 +95,7 @@ case $mode in
   push)
     bridge=$1 board=$2 wbc_sim=$3 out=$4
     mkdir -p "$out"
-    if [ ! -f "$out/reference/push_front.csv" ]; then
-      echo "== the in-process reference (wbc_sim, the same plant and controller)"
-      "$wbc_sim" --scenario push --push-direction front --push-start 10 --push2 left:13.5 --duration 16.8 --no-search --no-plots \
-        --out "$out/reference" --force > "$out/reference.log" 2>&1 || { cat "$out/reference.log"; fail "the in-process reference run failed"; exit 1; }
-    fi
+    reference "$wbc_sim" "$out" || exit 1
     # Bridge time = plant time + 0.3 s (the gantry).
     run push 17.1 "$board" --push 10.3:front:75:0.2 --push 13.8:left:75:0.2
     clean_wire "$out/push.bridge.out" "$out/push.board.out"
@@ -94,22 +112,23 @@ case $mode in
   faults)
     bridge=$1 board=$2 out=$3
     mkdir -p "$out"
-    # Joint 3 (left knee) is node 4 of bus 0. Faults start at bridge time 1.0 s (cycle 1000).
-    run drop 1.6 "$board" --fault drop:3:1.0:2
+    # Joint 3 (left knee) is node 4 of bus 0. Faults start at bridge time 0.5 s (cycle 500),
+    # 0.2 s after the handover.
+    run drop 0.8 "$board" --fault drop:3:0.5:2
     clean_bridge "$out/drop.bridge.out"
     echo "drop: the board counted $(value "$out/drop.board.out" lost) lost and $(value "$out/drop.board.out" held_cycles) held joint frame(s)"
     expect_eq "$out/drop.bridge.out" fell 0
     expect_eq "$out/drop.bridge.out" first_all_damping_cycle -1
     grep -q FAULT "$out/drop.board.err" && fail "drop: the board faulted on a 2-cycle gap"
-    for f in "silence:--fault drop:3:1.0" "corrupt_imu:--fault corrupt:imu:1.0:0:77"; do
+    for f in "silence:--fault drop:3:0.5" "corrupt_imu:--fault corrupt:imu:0.5:0:77"; do
       name=${f%%:*}
       # shellcheck disable=SC2086
-      run "$name" 1.6 "$board" ${f#*:}
+      run "$name" 0.8 "$board" ${f#*:}
       d=$(value "$out/$name.bridge.out" first_all_damping_cycle)
-      if [ -z "$d" ] || [ "$d" -lt 1000 ] || [ "$d" -gt 1003 ]; then
-        fail "$name: every joint in damping at cycle $d; expected within 3 cycles of the fault at 1000"
+      if [ -z "$d" ] || [ "$d" -lt 500 ] || [ "$d" -gt 503 ]; then
+        fail "$name: every joint in damping at cycle $d; expected within 3 cycles of the fault at 500"
       else
-        echo "$name: every joint in damping $((d - 1000)) cycle(s) after the fault"
+        echo "$name: every joint in damping $((d - 500)) cycle(s) after the fault"
       fi
       grep -q FAULT "$out/$name.board.err" || fail "$name: the board did not log the fault"
       # A controlled collapse: damped joints, logged, never a crash of either side.
@@ -135,8 +154,67 @@ case $mode in
     expect_eq "$out/aarch64.bridge.out" first_all_damping_cycle -1
     expect_le_f "$out/aarch64.bridge.out" sole_slip_max_m 0.005
     ;;
+  dualarm)
+    # Experiment B's start over CAN: the bar (1 kg, 4 kg payload) in the hands, the firmware
+    # takes it (approach, grasp with the bar's model, lift 8 cm) and steps the load share to
+    # 0.25, all by its own timed commands, as the in-process exp_b script does (plant time =
+    # bridge time - 0.3 s).
+    bridge=$1 board=$2 out=$3
+    mkdir -p "$out"
+    grasp=$("$bridge" --scenario exp_b --print-grasp) || { fail "--print-grasp failed"; exit 1; }
+    echo "the firmware's grasp command: $grasp"
+    run dualarm 8.4 "$board --at 301:approach --at 900:$grasp --at 1500:object:0,0,0.08,1.2 --at 5300:loadshare:0.25,0" --scenario exp_b
+    clean_wire "$out/dualarm.bridge.out" "$out/dualarm.board.out"
+    expect_eq "$out/dualarm.bridge.out" fell 0
+    expect_eq "$out/dualarm.bridge.out" first_all_damping_cycle -1
+    expect_eq "$out/dualarm.bridge.out" bar_grasped_at_end 1
+    expect_le_f "$out/dualarm.bridge.out" sole_slip_max_m 0.005
+    grep -q FAULT "$out/dualarm.board.err" && fail "dualarm: the board faulted"
+    grep -qi refused "$out/dualarm.board.err" && fail "dualarm: the firmware refused a command"
+    # The true load share (right hand's part of the bar's weight) 2-3 s after the step to 0.25
+    # (in-process exp_b: 28.6 %, the eq. (14) share moved by the grasp's internal moment), and
+    # the bar lifted 8 cm (its height at 1.0 s against the end).
+    awk -F, 'NR > 1 && $1 >= 7.0 && $1 <= 8.0 && ($19 + $20) < -1 { s += $19 / ($19 + $20); n++ }
+             NR > 1 && $1 <= 1.0 { z0 = $18 } NR > 1 { z1 = $18 }
+             END { printf "dualarm: load share %.3f over %d rows (target 0.25), bar lifted %.1f mm\n", n ? s / n : -1, n, (z1 - z0) * 1e3;
+                   exit !(n > 100 && s / n >= 0.24 && s / n <= 0.32 && z1 - z0 >= 0.07 && z1 - z0 <= 0.09) }' "$out/dualarm.csv" ||
+      fail "dualarm: the load share or the lift is not what the firmware commanded"
+    ;;
+  realtime)
+    bridge=$1 board=$2 out=$3
+    mkdir -p "$out"
+    if [ "${WBC_VCAN_ENV:-}" = native ]; then
+      # The plant at wall-clock pace, the firmware on its own 1 kHz timer: it balances 3 s.
+      "$bridge" --mode realtime --duration 3.3 --gantry 0.3 --csv "$out/realtime.csv" > "$out/realtime.bridge.out" 2> "$out/realtime.bridge.err" &
+      bp=$!
+      "$board" --at 300:balance --at 3300:stop > "$out/realtime.board.out" 2> "$out/realtime.board.err"
+      brc=$?
+    else
+      # Where the machine cannot keep 1 kHz (the VM): the plant held throughout, the firmware at
+      # 10 ms, which starts, finds every node (answered on arrival, no time frames) and holds.
+      "$bridge" --mode realtime --duration 3 --gantry 2.99 > "$out/realtime.bridge.out" 2> "$out/realtime.bridge.err" &
+      bp=$!
+      "$board" --period-us 10000 --max-overruns 1000000 --at 2500:stop > "$out/realtime.board.out" 2> "$out/realtime.board.err"
+      brc=$?
+    fi
+    wait $bp
+    rc=$?
+    echo "== realtime: board exit $brc, bridge exit $rc"
+    grep -E 'startup|holding|balance:|FAULT|stop' "$out/realtime.board.err" | head -8
+    grep -E '^(realtime_overruns|realtime_skipped_periods|real_time_factor|commands_accepted|fell)=' "$out/realtime.bridge.out" | tr '\n' ' '
+    echo
+    [ $brc -eq 0 ] || fail "realtime: the board exited $brc"
+    [ $rc -eq 0 ] || fail "realtime: the bridge exited $rc"
+    for k in crc_errors malformed repeated reordered send_failed queue_overflows; do expect_eq "$out/realtime.bridge.out" $k 0; done
+    grep -q 'holding the posture' "$out/realtime.board.err" || fail "realtime: the firmware never held (its nodes were not all answered)"
+    if [ "${WBC_VCAN_ENV:-}" = native ]; then
+      expect_eq "$out/realtime.bridge.out" fell 0
+      expect_eq "$out/realtime.bridge.out" first_all_damping_cycle -1
+      expect_eq "$out/realtime.bridge.out" realtime_overruns 0
+    fi
+    ;;
   *)
-    echo "usage: test_vcan_bridge.sh push|faults|aarch64 ..."
+    echo "usage: test_vcan_bridge.sh push|faults|dualarm|aarch64|realtime|reference ..."
     exit 2
     ;;
 esac
