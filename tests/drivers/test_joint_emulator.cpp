@@ -211,3 +211,52 @@ TEST_CASE("GIVEN the emulated bus WHEN command frames arrive THEN only valid, in
   CHECK(bus.counters().crc_errors == 1);
   CHECK(bus.counters().commands_accepted == 2);
 }
+
+TEST_CASE("GIVEN plant-backed nodes (external motion, deferred answers) WHEN a command arrives THEN it is applied at once, "
+          "answered only by answerDeferred with the measured state and the sensor sample, and the watchdog still latches") {
+  EmulatedJointConfig cfg;
+  cfg.external_motion = true;
+  EmulatorBus bus;
+  bus.configure(3, 2, cfg, kP, 10 * kP, 0);
+  REQUIRE(bus.setSensor(static_cast<std::uint8_t>(wbc::drivers::sensor::SensorKind::kImu)));
+  bus.setDeferredAnswers(true);
+  wbc::drivers::sensor::ImuFrameData imu;
+  imu.angular_velocity_imu_rad_s = wbc::Vector3(0.1, -0.2, 0.3);
+  imu.linear_acceleration_imu_m_s2 = wbc::Vector3(0.5, 0.0, 9.7);
+  bus.setImuSample(imu);
+  FaultInjector none;
+  proto::CommandFrameData c;
+  c.num_slots = 2;
+  for (auto& s : c.slots) s = torque(12.5, 0.5, true);
+  wbc::drivers::CanFrame f;
+  REQUIRE(proto::encodeCommand(c, 3, f) == proto::EncodeStatus::kOk);
+  OutQueue out;
+  bus.onFrame(f, 0, 0, 0, &none, out);
+  CHECK(out.count == 0);  // applied, not answered
+  CHECK(bus.node(1).lastCommand().torque_Nm == doctest::Approx(12.5));
+  CHECK(!bus.node(1).latched());
+  // The plant moves the joint; the node does not integrate anything itself.
+  bus.node(1).setMeasured(0.25, -1.5, 7.0);
+  bus.advanceTo(5 * kP);
+  CHECK(bus.node(1).position_rad() == 0.25);
+  CHECK(bus.node(1).velocity_rad_s() == -1.5);
+  bus.answerDeferred(none, kP, 1, out);
+  REQUIRE(out.count == 3);  // 2 joints, then the IMU
+  proto::StateFrameData s;
+  REQUIRE(proto::decodeState(out.items[0].frame, 3, 1, s) == proto::DecodeStatus::kOk);
+  CHECK(s.position_rad == doctest::Approx(0.25).epsilon(1e-6));
+  CHECK(s.velocity_rad_s == doctest::Approx(-1.5).epsilon(1e-3));
+  CHECK(s.torque_Nm == doctest::Approx(7.0).epsilon(1e-3));
+  CHECK(s.echo == 0);
+  wbc::drivers::sensor::ImuFrameData got;
+  REQUIRE(wbc::drivers::sensor::decodeImu(out.items[2].frame, 3, 1, got) == proto::DecodeStatus::kOk);
+  CHECK(got.angular_velocity_imu_rad_s.y() == doctest::Approx(-0.2).epsilon(1e-4));
+  CHECK(got.linear_acceleration_imu_m_s2.z() == doctest::Approx(9.7).epsilon(1e-3));
+  out.clear();
+  bus.answerDeferred(none, 2 * kP, 2, out);
+  CHECK(out.count == 0);  // one answer set per accepted command
+  // No further command: by the 3rd tick the drive latches (damping), as a real drive.
+  bus.advanceTo(9 * kP);
+  CHECK(bus.node(1).latched());
+  CHECK(bus.node(1).position_rad() == 0.25);  // still the plant's value
+}
