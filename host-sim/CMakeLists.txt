@@ -41,3 +41,28 @@ add_executable(wbc_sim wbc_sim_main.cpp)
 target_link_libraries(wbc_sim PRIVATE wbc_scenarios)
 target_compile_definitions(wbc_sim PRIVATE WBC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(wbc_sim PRIVATE -Wall -Wextra -Wshadow -Werror)
+
+# ---- the views of a run (issue 12): wbc_sim --visualize, and replay.html ----------------------
+# scene_model: what both draw (ground truth); live_view: Simbody's visualizer; replay_writer:
+# the page, compiled in: host-sim/replay/template.html with three.js (npm, pinned in
+# host-sim/replay/package-lock.json, installed by scripts/install-deps.sh) inlined at build time.
+set(WBC_THREE_JS ${CMAKE_CURRENT_SOURCE_DIR}/replay/node_modules/three/build/three.cjs)
+if(NOT EXISTS ${WBC_THREE_JS})
+  message(FATAL_ERROR "replay.html needs three.js: ${WBC_THREE_JS} is missing; run scripts/install-deps.sh "
+                      "(it runs 'npm ci' in host-sim/replay)")
+endif()
+set(WBC_REPLAY_TEMPLATE ${CMAKE_CURRENT_BINARY_DIR}/replay_template.html)
+add_custom_command(OUTPUT ${WBC_REPLAY_TEMPLATE}
+  COMMAND ${CMAKE_COMMAND} -DTEMPLATE=${CMAKE_CURRENT_SOURCE_DIR}/replay/template.html -DTHREE=${WBC_THREE_JS}
+          -DOUT=${WBC_REPLAY_TEMPLATE} -P ${CMAKE_CURRENT_SOURCE_DIR}/replay/inline_three.cmake
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/replay/template.html ${WBC_THREE_JS} ${CMAKE_CURRENT_SOURCE_DIR}/replay/inline_three.cmake
+  COMMENT "replay.html template: three.js inlined")
+add_custom_target(wbc_replay_template DEPENDS ${WBC_REPLAY_TEMPLATE})
+add_library(wbc_views STATIC scene_model.cpp live_view.cpp replay_writer.cpp replay_template.cpp)
+add_dependencies(wbc_views wbc_replay_template)
+set_source_files_properties(replay_template.cpp PROPERTIES OBJECT_DEPENDS ${WBC_REPLAY_TEMPLATE})
+target_compile_definitions(wbc_views PRIVATE WBC_REPLAY_TEMPLATE="${WBC_REPLAY_TEMPLATE}")
+target_include_directories(wbc_views PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(wbc_views PUBLIC wbc_simbody_plant PRIVATE wbc_urdf_loader)
+target_compile_options(wbc_views PRIVATE -Wall -Wextra -Wshadow -Werror)
+target_link_libraries(wbc_sim PRIVATE wbc_views)

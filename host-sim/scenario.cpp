@@ -257,7 +257,7 @@ class CsvLog {
           "hand_fz_right,hand_fz_left,cmd_hand_fz_right,cmd_hand_fz_left,gamma,dual_arm_phase,slip_right,slip_left,"
           "q_r_shoulder_pitch,q_r_shoulder_roll,q_r_shoulder_yaw,q_r_elbow,q_r_wrist_roll,q_r_wrist_pitch,"
           "hand_r_fx,hand_r_fy,hand_r_fz,hand_r_mx,hand_r_my,hand_r_mz,hand_l_fx,hand_l_fy,hand_l_fz,hand_l_mx,hand_l_my,hand_l_mz,"
-          "obj_rx,obj_ry,obj_rz,obj_rot_err\n";
+          "obj_rx,obj_ry,obj_rz,obj_rot_err,base_x,base_y,base_z,base_qw,base_qx,base_qy,base_qz\n";
     check("write");
   }
   CsvLog(const CsvLog&) = delete;
@@ -305,7 +305,10 @@ class CsvLog {
     for (int j = 13; j < 19; ++j) f_ << ',' << g.joint_position_rad[j];
     for (int i = 0; i < 6; ++i) f_ << ',' << obj.hand_wrench_right_W[i];
     for (int i = 0; i < 6; ++i) f_ << ',' << obj.hand_wrench_left_W[i];
-    f_ << ',' << obj.rotation_W.x() << ',' << obj.rotation_W.y() << ',' << obj.rotation_W.z() << ',' << obj.rotation_error_rad << '\n';
+    f_ << ',' << obj.rotation_W.x() << ',' << obj.rotation_W.y() << ',' << obj.rotation_W.z() << ',' << obj.rotation_error_rad;
+    const Eigen::Quaterniond& qb = g.base_orientation_W;  // the true pelvis pose (the replay's test reads it)
+    f_ << ',' << g.base_position_W.x() << ',' << g.base_position_W.y() << ',' << g.base_position_W.z() << ',' << qb.w() << ','
+       << qb.x() << ',' << qb.y() << ',' << qb.z() << '\n';
     check("write");
   }
 
@@ -496,6 +499,7 @@ ScenarioResult runScenario(const ScenarioOptions& o) {
                              controller->data().X_world_frame[tl::kRightSole].translation);
   ctx.com0_desired = controller->telemetry().com_desired_W;
   script->start(ctx);
+  if (o.observe) o.observe(0.0, plant, ctx.toWorld(ctx.com0_desired));
 
   CsvLog csv(o.csv_path);
   const double dt = plant.config().control_period_s;
@@ -589,6 +593,7 @@ ScenarioResult runScenario(const ScenarioOptions& o) {
     if (tel.qp_status != qp::QpStatus::kOptimal) ++res.qp_not_optimal_cycles;
     if (tel.flags & control::kFlagWrenchResidual) ++res.wrench_residual_cycles;
     if (tel.flags & control::kFlagTorqueLimited) ++res.torque_limited_cycles;
+    if (o.observe) o.observe(ctx.t, plant, des_W);
     if (csv.open() && k % static_cast<std::uint64_t>(o.log_every) == 0) csv.row(ctx.t, ctx, cmd, us, tilt, script->objectLog(ctx));
     if (o.progress && ctx.t >= next_progress) {
       o.progress(ctx.t, duration);
@@ -596,6 +601,7 @@ ScenarioResult runScenario(const ScenarioOptions& o) {
     }
     if (res.fell && script->stopAfterFall(ctx.t, res.evaluation_start_s)) break;
   }
+  if (o.observe_end) o.observe_end();
   const auto wall1 = std::chrono::steady_clock::now();
   res.cycles = step_us.count();
   res.wall_time_s = std::chrono::duration<double>(wall1 - wall0).count();

@@ -26,6 +26,8 @@
 
 namespace wbc::sim {
 
+class SimbodyPlant;
+
 enum class ScenarioKind {
   kStand, kSway, kPush, kSingleSupport,                 // balancing (Sec. III)
   kGrasp, kExpA, kExpB, kExpC, kSweep, kCombined,       // the dual-arm task (Sec. IV, V)
@@ -95,6 +97,12 @@ struct ScenarioOptions {
   std::function<void(wbc::toro_like::BalanceConfig&)> tune_controller;
   /// Called about every simulated second with (t, duration), e.g. for a progress bar.
   std::function<void(double, double)> progress;
+  /// The views' hook (live_view.hpp, replay_writer.hpp): called once after the plant is reset
+  /// (t = 0) and after every control cycle, with the scenario time, the plant (its ground
+  /// truth: EVALUATION ONLY, never the controller's input) and the controller's desired CoM in W.
+  std::function<void(double t, const SimbodyPlant& plant, const Eigen::Vector3d& com_desired_W)> observe;
+  /// Called once when the run ends (also after a stop or a fall), while the plant still exists.
+  std::function<void()> observe_end;
 };
 
 /// The right hand's share of the vertical load over one constant-gamma segment (exp_b).

@@ -527,6 +527,9 @@ void SimbodyPlant::releaseGrasp(Hand hand) { impl_->objects->releaseGrasp(hand);
 bool SimbodyPlant::graspEngaged(Hand hand) const { return impl_->objects->graspEngaged(hand); }
 void SimbodyPlant::markGraspClosed() { impl_->objects->markGraspClosed(impl_->state()); }
 
+const SimbodyRobot& SimbodyPlant::robot() const { return *impl_->robot; }
+const SimTK::State& SimbodyPlant::simbodyState() const { return impl_->state(); }
+
 SimbodyPlant::Command jointPdCommand(const SimbodyPlant::Snapshot& sensors, const SimbodyPlant::JointVector& q_ref,
                                      const SimbodyPlant::JointVector& kp, const SimbodyPlant::JointVector& kd) {
   SimbodyPlant::Command c;

@@ -31,7 +31,13 @@
 #include "plant_objects.hpp"
 #include "wbc/core/io_types.hpp"
 
+namespace SimTK {
+class State;
+}
+
 namespace wbc::sim {
+
+class SimbodyRobot;
 
 /// The Simbody integrator a plant uses. All are explicit; the two Runge-Kutta ones have
 /// error control (PlantConfig::integrator_accuracy), SemiExplicitEuler2 also does.
@@ -192,6 +198,12 @@ class SimbodyPlant {
   /// Box: the palm slip of objectTruth(kBox) is measured from now (call it once the squeeze
   /// has closed). reset() calls it. Throws if there is no box.
   void markGraspClosed();
+
+  // ---- for the views (live_view.hpp, replay_writer.hpp): EVALUATION ONLY ---------------------
+  /// The Simbody model of the robot (its system, bodies and link frames) and the plant's
+  /// current state (realized through Velocity after reset() and step()).
+  const SimbodyRobot& robot() const;
+  const SimTK::State& simbodyState() const;
 
  private:
   struct Impl;

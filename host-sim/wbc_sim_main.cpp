@@ -19,6 +19,7 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,8 @@
 #include <unistd.h>
 
 #include "../drivers/apps/app_args.hpp"  // the strict parsers of wbc_board / wbc_joint_emulator (header only)
+#include "live_view.hpp"
+#include "replay_writer.hpp"
 #include "scenario.hpp"
 
 #ifndef WBC_SOURCE_DIR
@@ -68,6 +71,8 @@ const char* usageText() {
          "  --force             write into a non-empty --out folder (files of the same name are replaced)\n"
          "  --log-every N       log every N-th control cycle, 1..1000000 (default 5)\n"
          "  --no-plots          do not draw PNG plots\n"
+         "  --visualize         show the runs live in Simbody's visualizer (needs an X display); every run\n"
+         "                      also writes replay.html, its 3D replay, into the output folder\n"
          "  --quick             shorter runs (stand 10 s, no impulse search)\n"
          "  --plant-urdf FILE   the URDF the plant simulates (default: models/toro_like.urdf, the file the\n"
          "                      controller's compiled-in model was generated from); it must be the same robot\n"
@@ -99,7 +104,7 @@ void appendf(std::string& s, const char* format, ...) {
 struct Args {
   std::string scenario = "all", push_dir = "all", out_dir, plant_urdf;
   ScenarioOptions base;
-  bool feedforward = true, plots = true, search = true, quick = false, force = false, plant_differs = false;
+  bool feedforward = true, plots = true, search = true, quick = false, force = false, plant_differs = false, visualize = false;
   double duration = 0.0;
   bool duration_given = false, push_duration_given = false;
 };
@@ -108,7 +113,7 @@ Args parseArgs(int argc, char** argv) {
   Args a;
   ArgsMessage msg;
   const auto is_flag = [](const char* s) {
-    for (const char* f : {"--no-feedforward", "--no-search", "--noise", "--no-plots", "--quick", "--force", "--plant-differs"})
+    for (const char* f : {"--no-feedforward", "--no-search", "--noise", "--no-plots", "--quick", "--force", "--plant-differs", "--visualize"})
       if (std::strcmp(s, f) == 0) return true;
     return false;
   };
@@ -129,6 +134,7 @@ Args parseArgs(int argc, char** argv) {
     else if (opt == "--quick") a.quick = true, a.search = false;
     else if (opt == "--force") a.force = true;
     else if (opt == "--plant-differs") a.plant_differs = true;
+    else if (opt == "--visualize") a.visualize = true;
     else if (opt == "--scenario") a.scenario = v;
     else if (opt == "--push-direction") a.push_dir = v;
     else if (opt == "--out") {
@@ -169,6 +175,10 @@ Args parseArgs(int argc, char** argv) {
   if (a.push_dir != "all" && !wbc::sim::parsePushDirection(a.push_dir, d))
     usageError("--push-direction '" + a.push_dir + "': unknown direction; one of front, back, left, right, all");
   if (a.force && a.out_dir.empty()) usageError("--force needs --out (without --out every run gets a fresh folder)");
+  if (a.visualize) {
+    const std::string why = wbc::sim::liveViewUnavailable();
+    if (!why.empty()) usageError("--visualize: " + why);
+  }
   return a;
 }
 
@@ -487,10 +497,22 @@ int main(int argc, char** argv) {
   std::vector<std::string> impulse_lines, written;
   std::string stopped_in;
   double stopped_at_s = 0.0;
+  wbc::sim::ReplayWriter replay;  // replay.html: every run of this call (not the impulse search's)
   const auto runOne = [&](const Run& run) {
     ScenarioOptions o = run.o;
     o.csv_path = (output.folder / (run.name + ".csv")).string();
     o.progress = [&](double t, double T) { printProgress(run.name, t, T); };
+    replay.beginRun(run.name, run.note);
+    std::unique_ptr<wbc::sim::LiveView> live;
+    if (args.visualize) live = std::make_unique<wbc::sim::LiveView>("wbc_sim: " + run.name);
+    o.observe = [&](double t, const wbc::sim::SimbodyPlant& plant, const Eigen::Vector3d& com_desired_W) {
+      replay.observe(t, plant, com_desired_W);
+      if (live) live->observe(t, plant, com_desired_W);
+    };
+    o.observe_end = [&] {
+      replay.endRun();
+      if (live) live->finish();
+    };
     const ScenarioResult r = wbc::sim::runScenario(o);
     written.push_back(run.name + ".csv");
     const double simulated = static_cast<double>(r.cycles) * 1e-3;
@@ -616,7 +638,7 @@ int main(int argc, char** argv) {
   if (sig != 0)
     appendf(summary, "STOPPED by %s%s%s at t = %.3f s: every log holds complete rows; the remaining scenarios were not run, no plots.\n",
             sig == SIGINT ? "SIGINT" : "SIGTERM", stopped_in.empty() ? "" : " in ", stopped_in.c_str(), stopped_at_s);
-  appendf(summary, "CSV logs and summary.txt in %s\n", output.folder.string().c_str());
+  appendf(summary, "CSV logs, summary.txt and replay.html (open it in a browser) in %s\n", output.folder.string().c_str());
   std::fputs(summary.c_str(), stdout);
   const fs::path summary_file = output.folder / "summary.txt";
   if (!writeFileAtomically(summary_file, banner + summary)) {
@@ -624,6 +646,11 @@ int main(int argc, char** argv) {
     return kExitError;
   }
   if (!flushStdout()) stdoutFailed();
+  const fs::path replay_file = output.folder / "replay.html";
+  if (!writeFileAtomically(replay_file, replay.html())) {
+    std::fprintf(stderr, "wbc_sim: cannot write %s: %s\n", replay_file.string().c_str(), std::strerror(errno));
+    return kExitError;
+  }
 
   // ---- 5. the plots (this run's logs only), unless stopped ----
   if (args.plots && sig == 0 && !written.empty()) {

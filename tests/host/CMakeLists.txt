@@ -40,6 +40,17 @@ if(TARGET wbc_sim)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_plot_scenarios.sh $<TARGET_FILE:wbc_sim>
             ${PROJECT_SOURCE_DIR}/scripts/plot_scenarios.py)
   set_tests_properties(test_plot_scenarios PROPERTIES LABELS host TIMEOUT 600)
+  # The views (issue 12): replay.html in headless chromium, the live view under Xvfb. Release
+  # only (under the sanitizers chromium and the visualizer add nothing to what they check).
+  if(NOT WBC_SANITIZE)
+    add_test(NAME test_replay_browser
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_replay.sh $<TARGET_FILE:wbc_sim> ${PROJECT_SOURCE_DIR}/models/toro_like.urdf
+              ${PROJECT_SOURCE_DIR}/host-sim/replay/node_modules ${CMAKE_CURRENT_BINARY_DIR}/replay_screenshot.png)
+    add_test(NAME test_visualize_xvfb
+      COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_live_view.py $<TARGET_FILE:wbc_sim>
+              ${CMAKE_CURRENT_BINARY_DIR}/live_view_screenshot.png)
+    set_tests_properties(test_replay_browser test_visualize_xvfb PROPERTIES LABELS "host;browser" TIMEOUT 180)
+  endif()
 endif()
 # ---- END tool error tests ---------------------------------------------------------------------
 
