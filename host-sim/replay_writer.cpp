@@ -18,6 +18,9 @@ namespace wbc::sim {
 namespace {
 
 constexpr const char* kDataPlaceholder = "\"__WBC_REPLAY_DATA__\"";
+/// At most this many samples per wbc_sim call (30 min of scenario time at 30 Hz, about 75 MB of
+/// page): a day-long run keeps its memory bounded; later samples are dropped (the page says so).
+constexpr long kMaxFrames = 54000;
 
 /// A JSON number with at most `decimals` decimals, trailing zeros dropped ("-0" is "0").
 void num(std::string& out, double v, int decimals) {
@@ -65,6 +68,7 @@ struct Run {
   SceneModel model;
   int frames = 0;
   double next_t = 0.0, recorded_t = -1.0;
+  bool truncated = false;
   std::string t, pose, com, com_desired, cop, force, contact, support, object_pose;
   // the latest observed instant (recorded by endRun if it was not)
   const SimbodyPlant* plant = nullptr;
@@ -118,7 +122,7 @@ std::string runJson(const Run& r) {
          ",\"object\":" + object + ",\"table\":" + table + ",\"frames\":" + std::to_string(r.frames) + ",\"t\":" + array(r.t) +
          ",\"pose\":" + array(r.pose) + ",\"com\":" + array(r.com) + ",\"com_desired\":" + array(r.com_desired) + ",\"cop\":" +
          array(r.cop) + ",\"force\":" + array(r.force) + ",\"contact\":" + array(r.contact) + ",\"support\":" + array(r.support) +
-         ",\"object_pose\":" + array(r.object_pose) + "}";
+         ",\"object_pose\":" + array(r.object_pose) + ",\"truncated\":" + (r.truncated ? "true" : "false") + "}";
 }
 
 }  // namespace
@@ -128,6 +132,7 @@ struct ReplayWriter::Impl {
   double rate_Hz = 30.0;
   std::vector<Run> runs;
   bool open = false;
+  long frames = 0;  ///< over every run
 };
 
 ReplayWriter::ReplayWriter(double rate_Hz) : impl_(std::make_unique<Impl>()) {
@@ -153,15 +158,20 @@ void ReplayWriter::observe(double t, const SimbodyPlant& plant, const Eigen::Vec
     r.have_model = true;
   }
   r.plant = &plant, r.last_t = t, r.last_com_desired = com_desired_W;
-  if (t + 1e-9 < r.next_t) return;
+  if (t + 1e-9 < r.next_t || r.truncated) return;
+  if (impl_->frames >= kMaxFrames) {
+    r.truncated = true;
+    return;
+  }
   record(r, sampleScene(r.model, plant, t, com_desired_W));
+  ++impl_->frames;
   r.next_t = static_cast<double>(r.frames) * impl_->period_s;
 }
 
 void ReplayWriter::endRun() {
   if (!impl_->open) return;
   Run& r = impl_->runs.back();
-  if (r.plant != nullptr && r.last_t > r.recorded_t + 1e-9) record(r, sampleScene(r.model, *r.plant, r.last_t, r.last_com_desired));
+  if (r.plant != nullptr && !r.truncated && r.last_t > r.recorded_t + 1e-9) record(r, sampleScene(r.model, *r.plant, r.last_t, r.last_com_desired));
   r.plant = nullptr;
   impl_->open = false;
 }

@@ -4,7 +4,8 @@
 /// into wbc_sim; the writer fills in the data: per run, the scene of scene_model.hpp sampled
 /// from the plant's ground truth at a display rate (default 30 Hz), i.e. the links' poses, the
 /// object's, the CoM and desired CoM, the CoPs, the contact forces and the support polygon.
-/// Host only (allocates).
+/// At most 54000 samples per call (30 min of scenario time): later ones are dropped and the
+/// page says the replay is truncated. Host only (allocates).
 #include <Eigen/Core>
 #include <memory>
 #include <string>
