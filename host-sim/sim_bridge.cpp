@@ -207,6 +207,8 @@ SimBridge::SimBridge(const BridgeConfig& config, bool open_sockets) : impl_(std:
   if (!(config.gantry_s >= 0.0 && config.gantry_s < config.duration_s)) bad("the gantry time must be in [0, duration)");
   if (!(config.first_contact_s > 0.0 && config.first_contact_s <= 10.0)) bad("the first-contact interval must be in (0, 10] s");
   if (!(config.timeout_s > 0.0 && config.timeout_s <= 600.0)) bad("the command timeout must be in (0, 600] s");
+  if (!(config.startup_timeout_s > 0.0 && config.startup_timeout_s <= 3600.0)) bad("the start-up timeout must be in (0, 3600] s");
+  if (!(config.watchdog_period_s >= 0.0 && config.watchdog_period_s <= 1.0)) bad("the watchdog period must be in [0, 1] s");
   if (config.log_every < 1) bad("log_every must be >= 1");
   for (const BridgePush& p : config.pushes)
     if (!(p.start_s >= config.gantry_s && p.duration_s > 0.0 && p.force_N >= 0.0 && p.force_N <= 5000.0))
@@ -233,7 +235,7 @@ SimBridge::SimBridge(const BridgeConfig& config, bool open_sockets) : impl_(std:
   for (int b = 0; b < 4; ++b) names[b] = config.interfaces[static_cast<std::size_t>(b)].c_str();
   m.layout = drivers::toroLikeDriverConfig(names);
   drivers::JointEmulatorConfig ec = drivers::emulatorConfigFor(m.layout);
-  ec.period_ns = m.plant->controlPeriodNs();
+  ec.period_ns = config.watchdog_period_s > 0.0 ? toNs(config.watchdog_period_s) : m.plant->controlPeriodNs();
   ec.node.external_motion = true;
   ec.node.safe_damping_Nm_s_per_rad = kSafeDampingNmSPerRad;
   // Lockstep: a command is processed at the bridge time it was sent in; age is not an issue.
@@ -291,8 +293,9 @@ BridgeResult SimBridge::runLockstep(const volatile int* stop, std::FILE* progres
     }
     const bool contact = r.first_contact_cycle >= 0;
     if (!m.awaitCommandSet(t_ns, contact ? m.cfg.timeout_s : m.cfg.first_contact_s, r)) {
-      if (contact) {
-        r.firmware_silent = true;
+      const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+      if (contact || waited > m.cfg.startup_timeout_s) {
+        r.firmware_silent = true;  // it stopped, or it never started
         break;
       }
       continue;  // the firmware has not started yet: time goes on (the plant is held)

@@ -61,6 +61,10 @@ struct BridgeConfig {
   double gantry_s = 0.5;        ///< the plant is held until this bridge time
   double first_contact_s = 0.2; ///< wall time per period before the first command arrives
   double timeout_s = 10.0;      ///< wall time to wait for a command set once the firmware runs
+  double startup_timeout_s = 120.0;  ///< wall time to wait for the firmware's first command set
+  /// The drives' watchdog tick (3 ticks without a command latch a drive): the plant's period by
+  /// default; real time against a firmware at a longer period needs that period here.
+  double watchdog_period_s = 0.0;
   std::vector<BridgePush> pushes;
   std::vector<BridgeFault> faults;
   /// The in-process scenario whose plant set-up (objects, table, initial posture) the plant

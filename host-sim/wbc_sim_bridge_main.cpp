@@ -10,7 +10,8 @@
 // Prints key=value lines (the run's ground-truth figures and the nodes' counters) to stdout,
 // progress and errors to stderr.
 // Exit status: 0 the run reached its duration, 1 a set-up or run failure, 2 bad arguments,
-// 3 the firmware fell silent (no complete command set within --timeout), 4 the plant's URDF is
+// 3 the firmware fell silent (no complete command set within --timeout) or never answered
+// (--startup-timeout), 4 the plant's URDF is
 // rejected or is not the firmware's robot (without --plant-differs), 130/143 SIGINT/SIGTERM.
 #include <csignal>
 #include <cstdio>
@@ -56,6 +57,9 @@ const char* usageText() {
          "  --latency N          sensor latency, 0..50 periods (default 0)\n"
          "  --timeout S          wall time to wait for a command set once the firmware runs, 0.01..600 s (default 10)\n"
          "  --first-contact S    before the firmware's first command: wall time per period, 0.001..10 s (default 0.2)\n"
+         "  --startup-timeout S  wall time to wait for the firmware's first command, 0.01..3600 s (default 120)\n"
+         "  --watchdog-period S  the drives' watchdog tick, 0.0001..1 s (default: the plant's 1 ms period; real time\n"
+         "                       against a firmware at a longer period: that period)\n"
          "  --plant-urdf FILE    the plant's URDF (default models/toro_like.urdf); it must be the robot compiled\n"
          "                       into the firmware\n"
          "  --plant-differs      the plant deliberately differs from the firmware's model: the differences are\n"
@@ -138,7 +142,8 @@ int main(int argc, char** argv) {
   };
   const auto is_option = [](const char* s) {
     for (const char* o : {"--ifaces", "--duration", "--gantry", "--push", "--fault", "--csv", "--log-every", "--latency",
-                          "--timeout", "--first-contact", "--plant-urdf", "--mode", "--scenario"})
+                          "--timeout", "--first-contact", "--plant-urdf", "--mode", "--scenario",
+                          "--startup-timeout", "--watchdog-period"})
       if (std::strcmp(s, o) == 0) return true;
     return false;
   };
@@ -196,6 +201,12 @@ int main(int argc, char** argv) {
     } else if (opt == "--timeout") {
       if (!wbc::apps::parseNumber(o, v, 0.01, 600.0, "s", x, msg)) return false;
       cfg.timeout_s = x;
+    } else if (opt == "--startup-timeout") {
+      if (!wbc::apps::parseNumber(o, v, 0.01, 3600.0, "s", x, msg)) return false;
+      cfg.startup_timeout_s = x;
+    } else if (opt == "--watchdog-period") {
+      if (!wbc::apps::parseNumber(o, v, 1e-4, 1.0, "s", x, msg)) return false;
+      cfg.watchdog_period_s = x;
     } else if (opt == "--first-contact") {
       if (!wbc::apps::parseNumber(o, v, 1e-3, 10.0, "s", x, msg)) return false;
       cfg.first_contact_s = x;
@@ -273,11 +284,15 @@ int main(int argc, char** argv) {
     if (r.has_bar) std::printf("bar_grasped_at_end=%d\n", r.bar_grasped_at_end ? 1 : 0);
     if (realtime)
       std::printf("realtime_overruns=%llu\nrealtime_skipped_periods=%llu\nreal_time_factor=%.3f\n", u(r.realtime_overruns),
-                  u(r.realtime_skipped_periods), r.wall_time_s > 0.0 ? static_cast<double>(r.plant_cycles) * 1e-3 / r.wall_time_s : 0.0);
+                  u(r.realtime_skipped_periods), r.wall_time_s > 0.0 ? static_cast<double>(r.cycles) * 1e-3 / r.wall_time_s : 0.0);
     if (r.interrupted) return g_signal == SIGTERM ? 143 : 130;
     if (r.firmware_silent) {
-      std::fprintf(stderr, "wbc_sim_bridge: the firmware fell silent at cycle %llu: no complete command set within %g s\n", u(r.cycles),
-                   cfg.timeout_s);
+      if (r.first_contact_cycle < 0)
+        std::fprintf(stderr, "wbc_sim_bridge: the firmware never answered: no command set within %g s (is wbc_board running on %s,...?)\n",
+                     cfg.startup_timeout_s, names[0]);
+      else
+        std::fprintf(stderr, "wbc_sim_bridge: the firmware fell silent at cycle %llu: no complete command set within %g s\n", u(r.cycles),
+                     cfg.timeout_s);
       return 3;
     }
     return 0;

@@ -75,7 +75,7 @@ run() {
   shift 3
   local end_ms
   end_ms=$(awk -v s="$secs" 'BEGIN { printf "%d", s * 1000 + 0.5 }')
-  "$bridge" --duration "$secs" --gantry 0.3 --csv "$out/$name.csv" "$@" > "$out/$name.bridge.out" 2> "$out/$name.bridge.err" &
+  "$bridge" --duration "$secs" --gantry 0.3 --startup-timeout 300 --csv "$out/$name.csv" "$@" > "$out/$name.bridge.out" 2> "$out/$name.bridge.err" &
   local bp=$!
   # shellcheck disable=SC2086  # board_cmd is a word list (a qemu prefix and the binary)
   $board_cmd --clock lockstep --at 300:balance --at "$end_ms":stop > "$out/$name.board.out" 2> "$out/$name.board.err"
@@ -140,15 +140,18 @@ case $mode in
     mkdir -p "$out"
     qemu=$(command -v qemu-aarch64-static || command -v qemu-aarch64) || { fail "no qemu-aarch64(-static)"; exit 1; }
     [ -x "$board" ] || { fail "$board missing: build the aarch64-linux preset first (scripts/test-all.sh does, before this stage)"; exit 1; }
-    sock="$out/broker.sock"
+    sockdir=$(mktemp -d)  # not on the repository's file system: the VM's 9p cannot hold sockets
+    sock="$sockdir/broker.sock"
     "$broker" --socket "$sock" > "$out/broker.log" 2>&1 &
     kp=$!
     for _ in $(seq 100); do [ -S "$sock" ] && break; sleep 0.1; done
+    [ -S "$sock" ] || { cat "$out/broker.log"; fail "the CAN broker did not start"; exit 1; }
     export WBC_CAN_BROKER=$sock
     run aarch64 5.3 "$qemu -L /usr/aarch64-linux-gnu $board"
     unset WBC_CAN_BROKER
     kill $kp 2> /dev/null
     wait $kp 2> /dev/null
+    rm -rf "$sockdir"
     clean_wire "$out/aarch64.bridge.out" "$out/aarch64.board.out"
     expect_eq "$out/aarch64.bridge.out" fell 0
     expect_eq "$out/aarch64.bridge.out" first_all_damping_cycle -1
@@ -192,7 +195,7 @@ case $mode in
     else
       # Where the machine cannot keep 1 kHz (the VM): the plant held throughout, the firmware at
       # 10 ms, which starts, finds every node (answered on arrival, no time frames) and holds.
-      "$bridge" --mode realtime --duration 3 --gantry 2.99 > "$out/realtime.bridge.out" 2> "$out/realtime.bridge.err" &
+      "$bridge" --mode realtime --duration 3 --gantry 2.99 --watchdog-period 0.01 > "$out/realtime.bridge.out" 2> "$out/realtime.bridge.err" &
       bp=$!
       "$board" --period-us 10000 --max-overruns 1000000 --at 2500:stop > "$out/realtime.board.out" 2> "$out/realtime.board.err"
       brc=$?
@@ -208,6 +211,7 @@ case $mode in
     for k in crc_errors malformed repeated reordered send_failed queue_overflows; do expect_eq "$out/realtime.bridge.out" $k 0; done
     grep -q 'holding the posture' "$out/realtime.board.err" || fail "realtime: the firmware never held (its nodes were not all answered)"
     if [ "${WBC_VCAN_ENV:-}" = native ]; then
+      grep -q FAULT "$out/realtime.board.err" && fail "realtime: the firmware faulted"
       expect_eq "$out/realtime.bridge.out" fell 0
       expect_eq "$out/realtime.bridge.out" first_all_damping_cycle -1
       expect_eq "$out/realtime.bridge.out" realtime_overruns 0
