@@ -276,7 +276,6 @@ BridgeResult SimBridge::runLockstep(const volatile int* stop, std::FILE* progres
   Impl& m = *impl_;
   BridgeResult r;
   const std::uint64_t period_ns = m.plant->controlPeriodNs();
-  const double period_s = static_cast<double>(period_ns) * 1e-9;
   const std::uint64_t end_ns = toNs(m.cfg.duration_s);
   const std::uint64_t gantry_ns = toNs(m.cfg.gantry_s);
   const auto wall0 = std::chrono::steady_clock::now();
@@ -313,7 +312,6 @@ BridgeResult SimBridge::runLockstep(const volatile int* stop, std::FILE* progres
       next_progress += 1.0;
     }
   }
-  (void)period_s;
   finish(r, wall0);
   return r;
 }

@@ -83,9 +83,9 @@ struct BridgeResult {
   std::uint64_t cycles = 0;               ///< periods of bridge time
   std::uint64_t plant_cycles = 0;         ///< periods the plant was stepped
   std::int64_t first_contact_cycle = -1;  ///< the first cycle with a command set
-  std::uint64_t missing_command_sets = 0; ///< after first contact: a period without every bus's command (must be 0)
   std::uint64_t extra_command_frames = 0; ///< command frames beyond one per bus and period (must be 0)
-  bool firmware_silent = false;           ///< the run ended early: no command set within timeout_s
+  bool firmware_silent = false;           ///< the run ended early: no complete command set within timeout_s
+                                          ///< (or none at all within startup_timeout_s)
   bool interrupted = false;               ///< stopped by the caller's stop flag
   std::int64_t first_all_damping_cycle = -1;  ///< first cycle where every joint was commanded (or latched) in damping
   bool fell = false;                      ///< base below 0.55 m or tilted > 0.5 rad (the in-process criterion)

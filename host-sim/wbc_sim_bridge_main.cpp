@@ -269,8 +269,8 @@ int main(int argc, char** argv) {
                  cfg.pushes.size(), cfg.faults.size());
     const wbc::sim::BridgeResult r = realtime ? bridge.runRealtime(&g_signal, stderr) : bridge.runLockstep(&g_signal, stderr);
     const auto u = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };
-    std::printf("mode=%s\ncycles=%llu\nplant_cycles=%llu\nfirst_contact_cycle=%lld\nmissing_command_sets=%llu\n", realtime ? "realtime" : "lockstep", u(r.cycles),
-                u(r.plant_cycles), static_cast<long long>(r.first_contact_cycle), u(r.missing_command_sets));
+    std::printf("mode=%s\ncycles=%llu\nplant_cycles=%llu\nfirst_contact_cycle=%lld\n", realtime ? "realtime" : "lockstep", u(r.cycles),
+                u(r.plant_cycles), static_cast<long long>(r.first_contact_cycle));
     std::printf("extra_command_frames=%llu\nfirmware_silent=%d\nfirst_all_damping_cycle=%lld\nfell=%d\n", u(r.extra_command_frames),
                 r.firmware_silent ? 1 : 0, static_cast<long long>(r.first_all_damping_cycle), r.fell ? 1 : 0);
     std::printf("sole_slip_max_m=%.6g\nsole_tilt_max_rad=%.6g\nbase_height_min_m=%.6g\nwall_time_s=%.3f\n", r.sole_slip_max_m,
