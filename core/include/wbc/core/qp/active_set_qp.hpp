@@ -10,10 +10,10 @@
 /// H = L L^T and u = L^T x the objective becomes 1/2 |u|^2 + (L^-1 g)^T u and row a_i becomes
 /// b_i = L^-1 a_i. The solver keeps the active rows' Gram matrix K = B_A^T B_A + D_A as an upper
 /// Cholesky factor R (K = R^T R), appended to on an add and re-triangularised with Givens
-/// rotations on a drop, both O(q^2 + qN). A row is whitened (b_i formed) only when it is first a
-/// candidate to enter; until then it is checked on x = L^-T u over its non-zero column span (a
-/// contact row touches 3-6 of the 12 columns), so a quiet solve whitens almost nothing. It starts from the unconstrained minimum (or from a
-/// warm-start working set), adds the most violated row each step and drops a row whose
+/// rotations on a drop, both O(q^2 + qN). A row is whitened (b_i formed) only when it enters or
+/// is first a candidate to enter; until then it is checked on x = L^-T u over its non-zero column
+/// span (a contact row touches 3-6 of the 12 columns). It starts from the unconstrained minimum
+/// (or from a warm-start working set), adds the most violated row each step and drops a row whose
 /// multiplier would turn negative (the "partial step"), so every iterate is dual feasible and
 /// the dual objective grows monotonically.
 ///
@@ -199,7 +199,8 @@ class ActiveSetQp {
   /// Solves `problem` into `result` and returns result.status. With warm_start the inequality
   /// rows of the working set stored by the previous solve seed the active set (equalities are
   /// always active). O(N^3 + N m) set-up, O(N^2) per row that is ever a candidate to enter, plus
-  /// O(qN + q^2 + N^2 + mN) per iteration (m rows, q active). No allocation, no exception, bounded by config().max_iterations.
+  /// O(qN + q^2 + N^2 + mN) per iteration (m rows, q active). No allocation, no exception,
+  /// bounded by config().max_iterations.
   QpStatus solve(const Problem& problem, Result& result, bool warm_start = false);
 
   /// Forgets the stored working set (the next warm start is a cold start).
@@ -274,6 +275,7 @@ class ActiveSetQp {
   RowVector rhs_ = RowVector::Zero(), bnorm2_ = RowVector::Zero(), bnorm_ = RowVector::Zero(), anorm_ = RowVector::Zero(),
             delta_ = RowVector::Zero();
   std::array<bool, kRowStore> zero_row_{}, soft_{}, is_active_{}, skipped_{}, whitened_{};
+  static_assert(N <= 255, "ActiveSetQp: column spans are stored in 8 bits");
   std::array<std::uint8_t, kRowStore> lo_{}, hi_{};  // row j's non-zeros lie in columns [lo_, hi_)
 
   // Active set: rows act_[0..q), multipliers lam_, K = R^T R with R upper triangular q x q.
@@ -421,11 +423,11 @@ bool ActiveSetQp<N, E, I>::scanRows(const Problem& p) {
       zero_row_[j] = !(anorm_[j] > 0.0);
       whitened_[j] = false;
       rhs_[j] = b[r];
-      num_whitened_ = 0;
     }
   };
   scan(p.A_eq, p.b_eq, m_eq_, 0);
   scan(p.A_in, p.b_in, m_in_, E);
+  num_whitened_ = 0;
   return fin == 0.0;
 }
 
