@@ -44,12 +44,17 @@ HalStatus BusRestarter::start(const int* ifindex, int num_buses) {
     return HalStatus::kIoError;
   }
   // Never inherit the caller's SCHED_FIFO (configure may run on the RT thread); a small stack,
-  // so that mlockall does not pin 8 MB for a helper that needs a few kB.
+  // so that mlockall does not pin 8 MB for a helper that needs a few kB -- but never below the
+  // platform's minimum (aarch64 glibc: 128 kB; 64 kB there made pthread_attr_setstacksize fail
+  // with EINVAL, and the joint driver's configure with it).
+  std::size_t stack_bytes = 64 * 1024;
+  const long stack_min = ::sysconf(_SC_THREAD_STACK_MIN);
+  if (stack_min > 0 && stack_bytes < static_cast<std::size_t>(stack_min)) stack_bytes = static_cast<std::size_t>(stack_min);
   sched_param param{};
   param.sched_priority = 0;
   bool ok = pthread_attr_setinheritsched(&attr, PTHREAD_EXPLICIT_SCHED) == 0 &&
             pthread_attr_setschedpolicy(&attr, SCHED_OTHER) == 0 && pthread_attr_setschedparam(&attr, &param) == 0 &&
-            pthread_attr_setstacksize(&attr, 64 * 1024) == 0;
+            pthread_attr_setstacksize(&attr, stack_bytes) == 0;
   stop_.store(false);
   ok = ok && pthread_create(&thread_, &attr, &BusRestarter::threadMain, this) == 0;
   pthread_attr_destroy(&attr);

@@ -15,6 +15,7 @@ wbc_add_driver_test(test_crc test_crc.cpp ${WBC_DOCTEST_MAIN})
 wbc_add_driver_test(test_joint_protocol test_joint_protocol.cpp ${WBC_DOCTEST_MAIN})
 wbc_add_driver_test(test_e2e test_e2e.cpp ${WBC_DOCTEST_MAIN})
 wbc_add_driver_test(test_error_frames test_error_frames.cpp ${WBC_DOCTEST_MAIN})
+wbc_add_driver_test(test_bus_restarter test_bus_restarter.cpp ${WBC_DOCTEST_MAIN})
 wbc_add_driver_test(test_joint_emulator test_joint_emulator.cpp ${WBC_DOCTEST_MAIN})
 wbc_add_driver_test(test_hold_controller test_hold_controller.cpp ${WBC_DOCTEST_MAIN})
 wbc_add_driver_test(test_engine_faults test_engine_faults.cpp ${PROJECT_SOURCE_DIR}/tests/core/alloc_counter.cpp

@@ -5,7 +5,7 @@
 ///
 ///   start()   configure time: opens one rtnetlink socket and an eventfd, and starts a helper
 ///             thread under the default scheduler (SCHED_OTHER, whatever the caller runs at) with
-///             a 64 KiB stack; it sleeps in poll() on the eventfd.
+///             a 64 KiB stack (the platform minimum if larger); it sleeps in poll() on the eventfd.
 ///   request() the cycle: marks the bus pending (an atomic) and writes the eventfd once (one
 ///             non-blocking write(2); no socket(), open() or close(), no allocation, no lock).
 ///   helper    sends the restart of every pending bus on the prepared socket, waits at most
