@@ -161,12 +161,13 @@ case $mode in
     # Experiment B's start over CAN: the bar (1 kg, 4 kg payload) in the hands, the firmware
     # takes it (approach, grasp with the bar's model, lift 8 cm) and steps the load share to
     # 0.25, all by its own timed commands, as the in-process exp_b script does (plant time =
-    # bridge time - 0.3 s).
+    # bridge time - 0.3 s; the step comes 0.1 s after the lift instead of 2.6 s, to keep the
+    # VM run short).
     bridge=$1 board=$2 out=$3
     mkdir -p "$out"
     grasp=$("$bridge" --scenario exp_b --print-grasp) || { fail "--print-grasp failed"; exit 1; }
     echo "the firmware's grasp command: $grasp"
-    run dualarm 8.4 "$board --at 301:approach --at 900:$grasp --at 1500:object:0,0,0.08,1.2 --at 5300:loadshare:0.25,0" --scenario exp_b
+    run dualarm 5.8 "$board --at 301:approach --at 900:$grasp --at 1500:object:0,0,0.08,1.2 --at 2800:loadshare:0.25,0" --scenario exp_b
     clean_wire "$out/dualarm.bridge.out" "$out/dualarm.board.out"
     expect_eq "$out/dualarm.bridge.out" fell 0
     expect_eq "$out/dualarm.bridge.out" first_all_damping_cycle -1
@@ -177,7 +178,7 @@ case $mode in
     # The true load share (right hand's part of the bar's weight) 2-3 s after the step to 0.25
     # (in-process exp_b: 28.6 %, the eq. (14) share moved by the grasp's internal moment), and
     # the bar lifted 8 cm (its height at 1.0 s against the end).
-    awk -F, 'NR > 1 && $1 >= 7.0 && $1 <= 8.0 && ($19 + $20) < -1 { s += $19 / ($19 + $20); n++ }
+    awk -F, 'NR > 1 && $1 >= 4.5 && $1 <= 5.5 && ($19 + $20) < -1 { s += $19 / ($19 + $20); n++ }
              NR > 1 && $1 <= 1.0 { z0 = $18 } NR > 1 { z1 = $18 }
              END { printf "dualarm: load share %.3f over %d rows (target 0.25), bar lifted %.1f mm\n", n ? s / n : -1, n, (z1 - z0) * 1e3;
                    exit !(n > 100 && s / n >= 0.24 && s / n <= 0.32 && z1 - z0 >= 0.07 && z1 - z0 <= 0.09) }' "$out/dualarm.csv" ||
