@@ -5,7 +5,7 @@
 #  * Stand-alone with clang (scripts/fuzz-run.sh): cmake -S fuzz -B build/fuzz
 #    -DCMAKE_CXX_COMPILER=clang++ builds fuzz_<target> with -fsanitize=fuzzer,address,undefined.
 cmake_minimum_required(VERSION 3.22)
-set(WBC_FUZZ_TARGETS state_decoder command_decoder error_frame engine_stream emulator_bus)
+set(WBC_FUZZ_TARGETS state_decoder command_decoder error_frame engine_stream emulator_bus sensor_decoder)
 
 if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
   # ---- stand-alone libFuzzer build --------------------------------------------------------

@@ -50,4 +50,8 @@ bus1 = [s for s in slots[:6]]
 for i, counter in enumerate([0, 1, 1, 3, 2]):
     write("emulator_bus", f"cmd{i}", record(FD | BRS, *g.command(1, counter, bus1)) + bytes([5]))
 write("emulator_bus", "sequence", b"".join(record(FD | BRS, *g.command(1, c, bus1)) + bytes([c]) for c in range(10)))
+write("sensor_decoder", "imu", record(FD | BRS, *g.imu(3, 1, 0x11, 0x2A, (0.1, -0.2, 0.3), (1.5, -0.25, 0.00123), (0.5, -1.25, 9.81))))
+write("sensor_decoder", "imu_identity", record(FD | BRS, *g.imu(3, 1, 0, 0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 9.81))))
+write("sensor_decoder", "ft", record(FD | BRS, *g.ft(0, 1, 0xFE, 0x07, (-12.3456, 7.5, 375.25, 1.2345, -0.5, 0.0123), fault=True, code=3)))
+write("sensor_decoder", "ft_right", record(FD | BRS, *g.ft(1, 1, 3, 4, (0.0, 0.0, 400.0, 0.0, 0.0, 0.0))))
 print("seeds written under", os.path.join(here, "corpus"))

@@ -25,7 +25,7 @@ while [ $# -gt 0 ]; do
     *) TARGETS+=("$1"); shift ;;
   esac
 done
-[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(state_decoder command_decoder error_frame engine_stream emulator_bus)
+[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(state_decoder command_decoder error_frame engine_stream emulator_bus sensor_decoder)
 command -v clang++ >/dev/null || { echo "fuzz-run: clang++ missing (scripts/install-deps.sh)" >&2; exit 2; }
 
 cmake -S "$ROOT/fuzz" -B "$BUILD" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null || exit 2
