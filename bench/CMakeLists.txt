@@ -9,9 +9,6 @@ target_link_libraries(wbc_callgrind_dynamics PRIVATE wbc_core)
 # The fixed-size active-set QP on the two-foot contact-wrench problem, cold and warm-started.
 add_executable(wbc_bench_qp bench_qp.cpp)
 target_link_libraries(wbc_bench_qp PRIVATE wbc_core benchmark::benchmark)
-# The same instances, a fixed number of solves, for callgrind (scripts/bench-qp.sh).
-add_executable(wbc_callgrind_qp callgrind_qp.cpp)
-target_link_libraries(wbc_callgrind_qp PRIVATE wbc_core)
 # ---- END bench_qp ------------------------------------------------------------------------------
 
 # ---- BEGIN bench_controller (owner: balancing controller) -----------------------------------

@@ -10,10 +10,8 @@
 /// H = L L^T and u = L^T x the objective becomes 1/2 |u|^2 + (L^-1 g)^T u and row a_i becomes
 /// b_i = L^-1 a_i. The solver keeps the active rows' Gram matrix K = B_A^T B_A + D_A as an upper
 /// Cholesky factor R (K = R^T R), appended to on an add and re-triangularised with Givens
-/// rotations on a drop, both O(q^2 + qN). A row is whitened (b_i formed) only when it enters or
-/// is first a candidate to enter; until then it is checked on x = L^-T u over its non-zero column
-/// span (a contact row touches 3-6 of the 12 columns). It starts from the unconstrained minimum
-/// (or from a warm-start working set), adds the most violated row each step and drops a row whose
+/// rotations on a drop, both O(q^2 + qN). It starts from the unconstrained minimum (or from a
+/// warm-start working set), adds the most violated row each step and drops a row whose
 /// multiplier would turn negative (the "partial step"), so every iterate is dual feasible and
 /// the dual objective grows monotonically.
 ///
@@ -29,7 +27,7 @@
 /// See docs/qp-solver.md.
 ///
 /// Never allocates, never throws, no RTTI; sizes are template parameters. The solver object is
-/// the workspace, about 8 (kMaxRows^2 + N kMaxRows + N^2) bytes (17.2 kB for N = 12 with 12
+/// the workspace, about 8 (kMaxRows^2 + 2 N kMaxRows + N^2) bytes (18.8 kB for N = 12 with 12
 /// equality and 22 inequality rows); keep it static on a board.
 #include <array>
 #include <cmath>
@@ -198,9 +196,8 @@ class ActiveSetQp {
 
   /// Solves `problem` into `result` and returns result.status. With warm_start the inequality
   /// rows of the working set stored by the previous solve seed the active set (equalities are
-  /// always active). O(N^3 + N m) set-up, O(N^2) per row that is ever a candidate to enter, plus
-  /// O(qN + q^2 + N^2 + mN) per iteration (m rows, q active). No allocation, no exception,
-  /// bounded by config().max_iterations.
+  /// always active). O(N^3 + N^2 m) set-up plus O(qN + q^2 + mN) per iteration (m rows, q
+  /// active). No allocation, no exception, bounded by config().max_iterations.
   QpStatus solve(const Problem& problem, Result& result, bool warm_start = false);
 
   /// Forgets the stored working set (the next warm start is a cold start).
@@ -218,31 +215,26 @@ class ActiveSetQp {
   static constexpr bool isEquality(int j) { return j < kMaxEq; }
 
   QpStatus reject(Result& result, QpStatus status);
+  bool inputIsFinite(const Problem& p) const;
   bool factorHessian(const MatrixRC<N, N>& H);
-  bool scanRows(const Problem& p);  // false: a NaN or Inf in the input
-  void whiten(int j);
-  void ensureWhitened(int j) {
-    if (!whitened_[j]) whiten(j);
-  }
-  double rowDot(int j, const VectorN<N>& v) const;  // a_j^T v over the row's non-zero span
-  void computeX();                                  // x_ = L^-T u_
+  void whitenRows(const Problem& p);
   void setPenalties();
   double residual(int j) const { return B_.col(j).dot(u_) - rhs_[j]; }  // a_j^T x - b_j
   bool isDependent(int j) const {
     return delta_[j] == 0.0 && !(zz_ + dd_ > config_.dependence_tol * bnorm2_[j]);
   }
   bool contributes(int k, int j) const {  // |r_k| is not round-off, relative to row j
-    return std::fabs(r_[k]) * bnorm_[act_[k]] > 1e-13 * bnorm_[j];
+    return std::fabs(r_[k]) * std::sqrt(bnorm2_[act_[k]]) > 1e-13 * std::sqrt(bnorm2_[j]);
   }
   // Row j is violated beyond the tolerance and beyond the round-off of its residual, which grows
   // with the terms summed into u (large when relaxed rows carry large multipliers) and, in a
   // relaxed pass, with the conditioning ~ w of the slack block (measured: ~w^0.8 eps).
   bool isViolated(int j, double c, double u_scale) const {
-    return c < -(config_.feasibility_tol * anorm_[j] + noise_floor_ * bnorm_[j] * u_scale);
+    return c < -(config_.feasibility_tol * anorm_[j] + noise_floor_ * std::sqrt(bnorm2_[j]) * u_scale);
   }
   double uScale() const {  // |gw| + sum_A |lambda_k| |b_k|
     double s = gw_.norm();
-    for (int k = 0; k < q_; ++k) s += std::fabs(lam_[k]) * bnorm_[act_[k]];
+    for (int k = 0; k < q_; ++k) s += std::fabs(lam_[k]) * std::sqrt(bnorm2_[act_[k]]);
     return s;
   }
   void computeDirection(int j);
@@ -261,22 +253,18 @@ class ActiveSetQp {
   int warm_rows_ = 0, accepted_start_ = 0;
 
   MatrixRC<N, N> L_ = MatrixRC<N, N>::Zero();                                          // H + reg = L L^T
-  Eigen::Matrix<double, N, kRowStore> B_ = Eigen::Matrix<double, N, kRowStore>::Zero();  // b_j = L^-1 a_j, if whitened_
-  const Problem* problem_ = nullptr;    // the problem being solved (rows are read from it)
+  Eigen::Matrix<double, N, kRowStore> B_ = Eigen::Matrix<double, N, kRowStore>::Zero();  // b_j = L^-1 a_j
+  static constexpr int kScratchRows = detail::storageRows(kMaxEq > kMaxIneq ? kMaxEq : kMaxIneq);
+  Eigen::Matrix<double, kScratchRows, N> X_ = Eigen::Matrix<double, kScratchRows, N>::Zero();  // A L^-T
   VectorN<N> gw_ = VectorN<N>::Zero();  // L^-1 g
   VectorN<N> u_ = VectorN<N>::Zero();   // L^T x
-  VectorN<N> x_ = VectorN<N>::Zero();   // L^-T u_ (computeX)
-  bool fresh_ = false;                  // u_ and lam_ are solveOnActiveSet's, unchanged since
-  int num_whitened_ = 0;                // whitened rows of this solve
   VectorN<N> z_ = VectorN<N>::Zero();   // primal direction in u
   double zz_ = 0.0;                     // |z|^2
   double dd_ = 0.0;                     // sum over the active rows of delta r^2 (the slacks' share)
   double noise_floor_ = 0.0;            // relative round-off floor of a residual (see isViolated)
-  RowVector rhs_ = RowVector::Zero(), bnorm2_ = RowVector::Zero(), bnorm_ = RowVector::Zero(), anorm_ = RowVector::Zero(),
+  RowVector rhs_ = RowVector::Zero(), bnorm2_ = RowVector::Zero(), anorm_ = RowVector::Zero(),
             delta_ = RowVector::Zero();
-  std::array<bool, kRowStore> zero_row_{}, soft_{}, is_active_{}, skipped_{}, whitened_{};
-  static_assert(N <= 255, "ActiveSetQp: column spans are stored in 8 bits");
-  std::array<std::uint8_t, kRowStore> lo_{}, hi_{};  // row j's non-zeros lie in columns [lo_, hi_)
+  std::array<bool, kRowStore> zero_row_{}, soft_{}, is_active_{}, skipped_{};
 
   // Active set: rows act_[0..q), multipliers lam_, K = R^T R with R upper triangular q x q.
   int q_ = 0;
@@ -311,14 +299,9 @@ QpStatus ActiveSetQp<N, E, I>::solve(const Problem& problem, Result& result, boo
     return reject(result, QpStatus::kInvalidDimensions);
   m_eq_ = problem.num_eq;
   m_in_ = problem.num_ineq;
-  problem_ = &problem;
-  if (!scanRows(problem)) return reject(result, QpStatus::kInvalidInput);
+  if (!inputIsFinite(problem)) return reject(result, QpStatus::kInvalidInput);
   if (!factorHessian(problem.H)) return reject(result, QpStatus::kNotPositiveDefinite);
-  for (int i = 0; i < N; ++i) {  // gw = L^-1 g
-    double s = problem.g[i];
-    for (int k = 0; k < i; ++k) s -= L_(i, k) * gw_[k];
-    gw_[i] = s / L_(i, i);
-  }
+  whitenRows(problem);
 
   num_start_ = 0;
   if (warm_start)
@@ -376,97 +359,67 @@ QpStatus ActiveSetQp<N, E, I>::reject(Result& result, QpStatus status) {
 }
 
 template <int N, int E, int I>
+bool ActiveSetQp<N, E, I>::inputIsFinite(const Problem& p) const {
+  // x - x is 0 for every finite x and NaN for NaN or +-Inf, and a NaN survives the sum: one
+  // vectorised pass per block instead of allFinite()'s two comparisons per element.
+  const auto zero = [](const auto& m) { return (m.array() - m.array()).sum(); };
+  const double s = zero(p.H) + zero(p.g) + zero(p.A_eq.topRows(m_eq_)) + zero(p.b_eq.head(m_eq_)) +
+                   zero(p.A_in.topRows(m_in_)) + zero(p.b_in.head(m_in_));
+  return s == 0.0;
+}
+
+template <int N, int E, int I>
 bool ActiveSetQp<N, E, I>::factorHessian(const MatrixRC<N, N>& H) {
   const double reg = config_.hessian_regularization;
   double max_diag = 0.0;
   for (int c = 0; c < N; ++c) max_diag = std::fmax(max_diag, H(c, c) + reg);
   if (!(max_diag > 0.0)) return false;
   const double min_pivot2 = config_.pd_tol * max_diag;
-  // Left-looking, by columns: column c of H minus L(c, k) times column k of L, one fixed-size
-  // axpy per k (L's upper triangle is zero; entries of v above c are not used, so only H's
-  // lower triangle matters).
-  VectorN<N> v;
   for (int c = 0; c < N; ++c) {
-    v = H.col(c);
-    v[c] += reg;
-    for (int k = 0; k < c; ++k) v.noalias() -= L_(c, k) * L_.col(k);
-    const double d = v[c];
+    double d = H(c, c) + reg;
+    for (int k = 0; k < c; ++k) d -= L_(c, k) * L_(c, k);
     if (!(d > min_pivot2)) return false;  // also rejects NaN
     const double l_cc = std::sqrt(d);
     L_(c, c) = l_cc;
-    for (int r = c + 1; r < N; ++r) L_(r, c) = v[r] / l_cc;
+    for (int r = c + 1; r < N; ++r) {
+      double s = H(r, c);  // lower triangle only
+      for (int k = 0; k < c; ++k) s -= L_(r, k) * L_(c, k);
+      L_(r, c) = s / l_cc;
+    }
   }
   return true;
 }
 
-// Per row: its non-zero column span [lo, hi), |a_j| and b_j (no whitening yet), and the input
-// check: x - x is 0 for every finite x and NaN for NaN or +-Inf, and a NaN survives the sum
-// (a non-finite entry is never 0, so it lies inside its row's span).
 template <int N, int E, int I>
-bool ActiveSetQp<N, E, I>::scanRows(const Problem& p) {
-  double fin = (p.H.array() - p.H.array()).sum() + (p.g.array() - p.g.array()).sum();
-  const auto scan = [this, &fin](const auto& A, const auto& b, int m, int offset) {
+void ActiveSetQp<N, E, I>::whitenRows(const Problem& p) {
+  const auto forward = [this](auto&& y) {  // L y_new = y, in place
+    for (int i = 0; i < N; ++i) {
+      double s = y[i];
+      for (int k = 0; k < i; ++k) s -= L_(i, k) * y[k];
+      y[i] = s / L_(i, i);
+    }
+  };
+  gw_ = p.g;
+  forward(gw_);
+  // All rows at once: X = A L^-T by columns (contiguous axpys over the rows), then B = X^T.
+  const auto whiten = [this](const auto& A, const auto& b, int m, int offset) {
+    if (m == 0) return;
+    X_.topRows(m) = A.topRows(m);
+    for (int i = 0; i < N; ++i) {
+      for (int k = 0; k < i; ++k) X_.col(i).head(m) -= L_(i, k) * X_.col(k).head(m);
+      X_.col(i).head(m) *= 1.0 / L_(i, i);
+    }
     for (int r = 0; r < m; ++r) {
       const int j = offset + r;
-      int lo = 0, hi = N;
-      while (lo < N && A(r, lo) == 0.0) ++lo;
-      while (hi > lo && A(r, hi - 1) == 0.0) --hi;
-      double n2 = 0.0;
-      for (int c = lo; c < hi; ++c) {
-        n2 += A(r, c) * A(r, c);
-        fin += A(r, c) - A(r, c);
-      }
-      fin += b[r] - b[r];
-      lo_[j] = static_cast<std::uint8_t>(lo);
-      hi_[j] = static_cast<std::uint8_t>(hi);
-      anorm_[j] = std::sqrt(n2);
+      B_.col(j) = X_.row(r).transpose();
+      anorm_[j] = A.row(r).norm();
       zero_row_[j] = !(anorm_[j] > 0.0);
-      whitened_[j] = false;
+      bnorm2_[j] = B_.col(j).squaredNorm();
       rhs_[j] = b[r];
     }
   };
-  scan(p.A_eq, p.b_eq, m_eq_, 0);
-  scan(p.A_in, p.b_in, m_in_, E);
-  num_whitened_ = 0;
-  return fin == 0.0;
-}
-
-// b_j = L^-1 a_j, forward substitution by columns of L from the row's first non-zero (L's upper
-// triangle is zero, so each step is one fixed-size axpy).
-template <int N, int E, int I>
-void ActiveSetQp<N, E, I>::whiten(int j) {
-  const bool eq = isEquality(j);
-  const int r = eq ? j : j - E;
-  auto bj = B_.col(j);
-  bj.setZero();
-  for (int c = lo_[j]; c < hi_[j]; ++c) bj[c] = eq ? problem_->A_eq(r, c) : problem_->A_in(r, c);
-  for (int k = lo_[j]; k < N; ++k) {
-    const double t = bj[k] / L_(k, k);
-    bj.noalias() -= t * L_.col(k);
-    bj[k] = t;
-  }
-  bnorm2_[j] = bj.squaredNorm();
-  bnorm_[j] = std::sqrt(bnorm2_[j]);
-  whitened_[j] = true;
-  ++num_whitened_;
-}
-
-// x = L^-T u from the bottom: x_i = (u_i - L(:, i) . x) / L_ii with x zero from i up.
-template <int N, int E, int I>
-void ActiveSetQp<N, E, I>::computeX() {
-  x_.setZero();
-  for (int i = N - 1; i >= 0; --i) x_[i] = (u_[i] - L_.col(i).dot(x_)) / L_(i, i);
-}
-
-template <int N, int E, int I>
-double ActiveSetQp<N, E, I>::rowDot(int j, const VectorN<N>& v) const {
-  double s = 0.0;
-  if (isEquality(j)) {
-    for (int c = lo_[j]; c < hi_[j]; ++c) s += problem_->A_eq(j, c) * v[c];
-  } else {
-    for (int c = lo_[j]; c < hi_[j]; ++c) s += problem_->A_in(j - E, c) * v[c];
-  }
-  return s;
+  whiten(p.A_eq, p.b_eq, m_eq_, 0);
+  whiten(p.A_in, p.b_in, m_in_, E);
 }
 
 template <int N, int E, int I>
@@ -488,7 +441,6 @@ void ActiveSetQp<N, E, I>::setPenalties() {
 // a sum of non-negative terms, so neither the step nor the pivot suffers cancellation.
 template <int N, int E, int I>
 void ActiveSetQp<N, E, I>::computeDirection(int j) {
-  ensureWhitened(j);
   const auto bj = B_.col(j);
   for (int k = 0; k < q_; ++k) {
     double s = B_.col(act_[k]).dot(bj);
@@ -515,7 +467,6 @@ void ActiveSetQp<N, E, I>::appendActive(int j, double lambda) {
   lam_[q_] = lambda;
   is_active_[j] = true;
   ++q_;
-  fresh_ = false;
 }
 
 template <int N, int E, int I>
@@ -531,7 +482,6 @@ bool ActiveSetQp<N, E, I>::tryAppend(int j) {
 template <int N, int E, int I>
 void ActiveSetQp<N, E, I>::removeActive(int k) {
   is_active_[act_[k]] = false;
-  fresh_ = false;
   for (int c = k; c + 1 < q_; ++c) {
     act_[c] = act_[c + 1];
     lam_[c] = lam_[c + 1];
@@ -569,7 +519,6 @@ void ActiveSetQp<N, E, I>::solveOnActiveSet() {
   }
   u_ = -gw_;
   for (int k = 0; k < q_; ++k) u_.noalias() += lam_[k] * B_.col(act_[k]);
-  fresh_ = true;
 }
 
 template <int N, int E, int I>
@@ -627,27 +576,12 @@ typename ActiveSetQp<N, E, I>::Outcome ActiveSetQp<N, E, I>::iterate() {
   bool polished = false;
   for (;;) {
     // Pick the most violated inequality, violation measured in units of x (row-normalised).
-    // A row not yet whitened is screened on x with the caller's row (sparse): if it holds within
-    // half the tolerance it is no candidate (that is also the metric of the reported
-    // max_violation); otherwise it is whitened and judged on u like the others.
-    // Once half the rows are whitened (a cold saturated solve), screening the rest every iteration
-    // costs more than whitening them.
-    if (2 * num_whitened_ >= m_eq_ + m_in_ && num_whitened_ < m_eq_ + m_in_)
-      for (int i = 0; i < m_in_; ++i)
-        if (!zero_row_[E + i]) ensureWhitened(E + i);
     int p = -1;
     double worst = 0.0;
     const double u_scale = uScale();
-    bool have_x = false;
     for (int i = 0; i < m_in_; ++i) {
       const int j = E + i;
       if (is_active_[j] || zero_row_[j]) continue;
-      if (!whitened_[j]) {
-        if (!have_x) computeX();
-        have_x = true;
-        if (rowDot(j, x_) - rhs_[j] >= -0.5 * config_.feasibility_tol * anorm_[j]) continue;
-        whiten(j);
-      }
       const double c = residual(j);
       if (isViolated(j, c, u_scale) && c / anorm_[j] < worst) {
         worst = c / anorm_[j];
@@ -655,8 +589,7 @@ typename ActiveSetQp<N, E, I>::Outcome ActiveSetQp<N, E, I>::iterate() {
       }
     }
     if (p < 0) {
-      // fresh_: u_ is already the re-solve that polishing would compute (the same bits).
-      if (polished || fresh_) return Outcome::kOk;
+      if (polished) return Outcome::kOk;
       // Polish: the iterate is, in exact arithmetic, the minimiser on the active set; re-solve it
       // from the factor instead of trusting the sum of the steps, then check the rows again.
       solveOnActiveSet();
@@ -703,7 +636,6 @@ typename ActiveSetQp<N, E, I>::Outcome ActiveSetQp<N, E, I>::iterate() {
       const double t = t2 <= t1 ? t2 : t1;
       if (!dependent) u_.noalias() += t * z_;
       for (int k = 0; k < q_; ++k) lam_[k] -= t * r_[k];
-      fresh_ = false;
       lambda_p += t;
       if (t2 <= t1) {
         appendActive(p, lambda_p);  // w_, zz_, dd_ still describe p against the unchanged R
@@ -723,8 +655,12 @@ typename ActiveSetQp<N, E, I>::Outcome ActiveSetQp<N, E, I>::iterate() {
 
 template <int N, int E, int I>
 void ActiveSetQp<N, E, I>::writeResult(const Problem& p, Result& result, QpStatus status) {
-  computeX();
-  const VectorN<N>& x = x_;
+  VectorN<N> x;
+  for (int i = N - 1; i >= 0; --i) {  // x = L^-T u
+    double s = u_[i];
+    for (int k = i + 1; k < N; ++k) s -= L_(k, i) * x[k];
+    x[i] = s / L_(i, i);
+  }
   result.lambda_eq.setZero();
   result.lambda_in.setZero();
   result.num_active = 0;
@@ -746,8 +682,14 @@ void ActiveSetQp<N, E, I>::writeResult(const Problem& p, Result& result, QpStatu
   }
   // The violation is measured on the returned x against the caller's rows.
   double viol = 0.0;
-  for (int e = 0; e < m_eq_; ++e) viol = std::fmax(viol, std::fabs(rowDot(e, x) - p.b_eq[e]));
-  for (int i = 0; i < m_in_; ++i) viol = std::fmax(viol, p.b_in[i] - rowDot(E + i, x));
+  if (m_eq_ > 0) {
+    X_.col(0).head(m_eq_).noalias() = p.A_eq.topRows(m_eq_) * x;
+    viol = (X_.col(0).head(m_eq_) - p.b_eq.head(m_eq_)).cwiseAbs().maxCoeff();
+  }
+  if (m_in_ > 0) {
+    X_.col(0).head(m_in_).noalias() = p.A_in.topRows(m_in_) * x;
+    viol = std::fmax(viol, (p.b_in.head(m_in_) - X_.col(0).head(m_in_)).maxCoeff());
+  }
   // A zero row cannot be helped by any x; if it is violated the problem is infeasible.
   bool zero_row_violated = false;
   for (int e = 0; e < m_eq_; ++e) zero_row_violated |= zero_row_[e] && std::fabs(rhs_[e]) > config_.feasibility_tol;
