@@ -190,6 +190,14 @@ struct SimBridge::Impl {
   }
   std::array<Eigen::Vector2d, 2> sole_xy0_{};
 
+  /// One progress line per second of bridge time (progress nullptr: none).
+  void reportProgress(std::FILE* progress, std::uint64_t t_ns, double& next_s) const {
+    if (progress == nullptr || static_cast<double>(t_ns) * 1e-9 < next_s) return;
+    std::fprintf(progress, "wbc_sim_bridge: t = %.0f s of %.0f s\n", static_cast<double>(t_ns) * 1e-9, cfg.duration_s);
+    std::fflush(progress);
+    next_s += 1.0;
+  }
+
   Eigen::Vector3d pushForce(double t_s) const {
     Eigen::Vector3d f = Eigen::Vector3d::Zero();
     for (const BridgePush& p : cfg.pushes)
@@ -306,11 +314,7 @@ BridgeResult SimBridge::runLockstep(const volatile int* stop, std::FILE* progres
     if (!running) continue;
     if (all_damping && r.first_all_damping_cycle < 0) r.first_all_damping_cycle = static_cast<std::int64_t>(k);
     m.stepPlant(t_ns, c, r);
-    if (progress != nullptr && static_cast<double>(t_ns) * 1e-9 >= next_progress) {
-      std::fprintf(progress, "wbc_sim_bridge: t = %.0f s of %.0f s\n", static_cast<double>(t_ns) * 1e-9, m.cfg.duration_s);
-      std::fflush(progress);
-      next_progress += 1.0;
-    }
+    m.reportProgress(progress, t_ns, next_progress);
   }
   finish(r, wall0);
   return r;
@@ -389,11 +393,7 @@ BridgeResult SimBridge::runRealtime(const volatile int* stop, std::FILE* progres
       r.interrupted = true;
       break;
     }
-    if (progress != nullptr && static_cast<double>(t_ns) * 1e-9 >= next_progress) {
-      std::fprintf(progress, "wbc_sim_bridge: t = %.0f s of %.0f s\n", static_cast<double>(t_ns) * 1e-9, m.cfg.duration_s);
-      std::fflush(progress);
-      next_progress += 1.0;
-    }
+    m.reportProgress(progress, t_ns, next_progress);
   }
   finish(r, wall0);
   return r;

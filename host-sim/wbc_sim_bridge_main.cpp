@@ -253,8 +253,7 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   try {
-    if (print_grasp) cfg.interfaces = {"", "", "", ""};  // no sockets: the plant only
-    wbc::sim::SimBridge bridge(cfg, !print_grasp);
+    wbc::sim::SimBridge bridge(cfg, !print_grasp);  // --print-grasp: the plant only, no sockets
     if (print_grasp) {
       const std::string g = bridge.graspCommand(0.5);
       if (g.empty()) {

@@ -267,11 +267,10 @@ void EmulatorBus::onFrame(const CanFrame& frame, std::uint64_t arrival_ns, std::
     pending_counter_ = cmd.counter;
     return;
   }
-  answer(cmd.counter, now_ns, cycle, faults, out);
+  answer(cmd.counter, now_ns, out);
 }
 
-void EmulatorBus::answer(std::uint8_t command_counter, std::uint64_t now_ns, std::uint64_t, const FaultInjector*,
-                         OutQueue& out) {
+void EmulatorBus::answer(std::uint8_t command_counter, std::uint64_t now_ns, OutQueue& out) {
   for (int n = 1; n <= num_nodes_; ++n) {
     TimedFrame t;
     t.node = n;
@@ -313,7 +312,7 @@ void EmulatorBus::answerDeferred(FaultInjector& faults, std::uint64_t now_ns, st
   if (!answer_pending_) return;
   answer_pending_ = false;
   OutQueue answers;
-  answer(pending_counter_, now_ns, cycle, &faults, answers);
+  answer(pending_counter_, now_ns, answers);
   for (int k = 0; k < answers.count; ++k) faults.process(FaultTarget::kState, bus_, answers.items[static_cast<std::size_t>(k)], cycle, out);
   counters_.queue_overflows += answers.overflows;
 }

@@ -256,8 +256,8 @@ class EmulatorBus {
   SequenceChecker sequence_;
   std::array<EmulatedJointNode, proto::kMaxNodesPerBus> nodes_{};
   EmulatorBusCounters counters_;
-  void answer(std::uint8_t command_counter, std::uint64_t now_ns, std::uint64_t cycle, const FaultInjector* faults,
-              OutQueue& out);
+  /// Every node's state frame, then the sensor frame, answering the command command_counter.
+  void answer(std::uint8_t command_counter, std::uint64_t now_ns, OutQueue& out);
   std::uint8_t sensor_kind_ = 0;
   std::uint8_t sensor_counter_ = 0;
   double standing_force_N_ = 375.0;
