@@ -165,9 +165,13 @@ struct SimBridge::Impl {
     if (r.plant_cycles == 0) {
       const GroundTruth g0 = plant->truth();
       for (int i = 0; i < 2; ++i) sole_xy0_[static_cast<std::size_t>(i)] = g0.sole_position_W[static_cast<std::size_t>(i)].head<2>();
+      if (std::isfinite(cfg.push_height_m)) {  // above the link origin at that height, standing (as wbc_sim)
+        const Eigen::Isometry3d X = plant->linkPose_W(cfg.push_body);
+        push_offset_link_ = X.linear().transpose() * Eigen::Vector3d(0.0, 0.0, cfg.push_height_m - X.translation().z());
+      }
     }
     const Eigen::Vector3d push = pushForce(static_cast<double>(t_ns) * 1e-9);
-    plant->setExternalForce(push);
+    plant->setExternalForce(cfg.push_body, push, push_offset_link_);
     plant->setCommand(c);
     plant->step();  // ZOH over [t, t + period)
     ++r.plant_cycles;
@@ -177,6 +181,7 @@ struct SimBridge::Impl {
     const double tilt = std::acos(std::clamp(g.base_orientation_W.toRotationMatrix()(2, 2), -1.0, 1.0));
     if (g.base_position_W.z() < 0.55 || tilt > 0.5) r.fell = true;
     r.base_height_min_m = std::min(r.base_height_min_m, g.base_position_W.z());
+    if (g.non_sole_contact_points > 0) ++r.non_sole_contact_cycles;
     std::array<double, 2> slip{}, sole_tilt{};
     for (int i = 0; i < 2; ++i) {
       const auto u = static_cast<std::size_t>(i);
@@ -207,6 +212,7 @@ struct SimBridge::Impl {
     }
   }
   std::array<Eigen::Vector2d, 2> sole_xy0_{};
+  Eigen::Vector3d push_offset_link_ = Eigen::Vector3d::Zero();  ///< the push point on cfg.push_body, its frame
 
   /// One progress line per second of bridge time (progress nullptr: none).
   void reportProgress(std::FILE* progress, std::uint64_t t_ns, double& next_s) const {
@@ -240,12 +246,27 @@ SimBridge::SimBridge(const BridgeConfig& config, bool open_sockets) : impl_(std:
     if (!(p.start_s >= config.gantry_s && p.duration_s > 0.0 && p.force_N >= 0.0 && p.force_N <= 5000.0))
       bad("a push must start after the gantry, last > 0 s and have a force in [0, 5000] N");
 
+  if (!std::isnan(config.push_height_m) && !(config.push_height_m >= 0.0 && config.push_height_m <= 3.0))
+    bad("the push height must be in [0, 3] m");
+  if (config.push_body.empty()) bad("the push body is empty (a link of the URDF, e.g. pelvis or torso)");
+  try {
+    validateSensorProfile(config.sensor_profile);
+    validateModelErrorProfile(config.model_error);
+  } catch (const std::invalid_argument& e) {
+    bad(e.what());
+  }
+
   PlantConfig pc;
   pc.urdf_path = config.urdf_path;
   ScenarioOptions so;
   so.sensor_noise = config.noise;
   so.sensor_latency_cycles = config.latency_cycles;
-  configurePlantSensors(so, pc);  // wbc_sim's sensor model
+  so.sensor_profile = config.sensor_profile;
+  so.sensor_seed = config.sensor_seed;
+  so.realistic_drives = config.realistic_drives;
+  configurePlantSensors(so, pc);  // wbc_sim's sensor and drive models
+  pc.whole_body_contact = config.whole_body_contact;
+  pc.model_error = config.model_error;
   SimbodyPlant::JointVector posture = toro_like::standingPosture();  // the in-process balancing start
   if (!config.scenario.empty()) {
     ScenarioOptions o;
@@ -256,6 +277,11 @@ SimBridge::SimBridge(const BridgeConfig& config, bool open_sockets) : impl_(std:
   }
   m.plant = std::make_unique<SimbodyPlant>(pc);
   m.plant->reset(posture);
+  try {
+    (void)m.plant->linkPose_W(config.push_body);
+  } catch (const std::exception&) {
+    bad("push body '" + config.push_body + "': the URDF " + config.urdf_path + " has no link of that name");
+  }
 
   const char* names[4];
   for (int b = 0; b < 4; ++b) names[b] = config.interfaces[static_cast<std::size_t>(b)].c_str();

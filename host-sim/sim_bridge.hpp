@@ -26,6 +26,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -38,7 +39,7 @@
 
 namespace wbc::sim {
 
-/// A push at the pelvis origin (the in-process push scenario's), in bridge time.
+/// A push (the in-process push scenario's), in bridge time, at BridgeConfig::push_body.
 struct BridgePush {
   double start_s = 0.0;  ///< bridge time
   double duration_s = 0.2;
@@ -77,6 +78,16 @@ struct BridgeConfig {
   int log_every = 5;
   bool noise = false;
   int latency_cycles = 0;
+  // ---- the plant (as wbc_sim's; defaults: the ideal plant) ----
+  bool realistic_drives = false;   ///< PlantConfig::drives (torque loop, friction, rotor inertia, delay, end stops)
+  SensorProfile sensor_profile;    ///< the realistic sensors (biases, walks, yaw drift, F/T offsets and foot mass, encoders)
+  std::uint32_t sensor_seed = 1;   ///< the plant's noise seed
+  ModelErrorProfile model_error;   ///< the plant's robot perturbed (printed by wbc_sim_bridge)
+  bool whole_body_contact = false; ///< the ground touches every body, not only the soles
+  /// Where the pushes act: push_body's origin, or (push_height_m finite) the point vertically
+  /// above it at that height when the robot stands (as wbc_sim's --push-at BODY[:HEIGHT]).
+  std::string push_body = "pelvis";
+  double push_height_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// What a run did (ground truth: evaluation only; never sent to the firmware).
@@ -94,6 +105,7 @@ struct BridgeResult {
   bool fell = false;                      ///< base below 0.55 m or tilted > 0.5 rad (the in-process criterion)
   double sole_slip_max_m = 0.0, sole_tilt_max_rad = 0.0;
   double base_height_min_m = 10.0;
+  std::uint64_t non_sole_contact_cycles = 0;  ///< plant periods with a contact other than the soles (whole_body_contact)
   bool has_bar = false;
   bool bar_grasped_at_end = false;  ///< both hands' grasps engaged when the run ended
   double wall_time_s = 0.0;

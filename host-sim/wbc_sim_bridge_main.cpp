@@ -13,6 +13,7 @@
 // 3 the firmware fell silent (no complete command set within --timeout) or never answered
 // (--startup-timeout), 4 the plant's URDF is
 // rejected or is not the firmware's robot (without --plant-differs), 130/143 SIGINT/SIGTERM.
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -41,7 +42,7 @@ const char* usageText() {
          "  --duration S         bridge time at which the run ends, 0.01..86400 s (default 10)\n"
          "  --gantry S           the plant is held at its initial state until this bridge time, 0..duration s\n"
          "                       (default 0.5: the firmware starts, holds and hands over meanwhile)\n"
-         "  --push AT:DIR:F:D    a push at the pelvis from bridge time AT s, DIR front|back|left|right, F N\n"
+         "  --push AT:DIR:F:D    a push (at --push-at) from bridge time AT s, DIR front|back|left|right, F N\n"
          "                       (0..5000) for D s (0.001..2); repeatable, up to 16\n"
          "  --fault K:NODE:FROM[:CYCLES[:PARAM]]  a wire fault on what NODE sends, from bridge time FROM s for\n"
          "                       CYCLES periods (0 or absent: to the end); K drop|corrupt|delay|duplicate,\n"
@@ -55,6 +56,12 @@ const char* usageText() {
          "  --log-every N        log every N-th plant period, 1..1000000 (default 5)\n"
          "  --noise              wbc_sim's realistic sensor noise\n"
          "  --latency N          sensor latency, 0..50 periods (default 0)\n"
+         "  --drives D           ideal | realistic joint drives (default ideal; as wbc_sim, docs/simulator.md)\n"
+         "  --sensors P          ideal | realistic (default ideal; realistic adds --noise; its F/T sensors see the\n"
+         "                       foot's mass: run wbc_board with --ft-sees-foot-mass)\n"
+         "  --model-error M      none | realistic | SEED (default none): the plant's robot perturbed, printed\n"
+         "  --whole-body-contact the ground touches every body, not only the soles (a fall ends on the floor)\n"
+         "  --push-at B[:H]      the pushes act at link B's origin, or H m high above it (default pelvis)\n"
          "  --timeout S          wall time to wait for a command set once the firmware runs, 0.01..600 s (default 10)\n"
          "  --first-contact S    before the firmware's first command: wall time per period, 0.001..10 s (default 0.2)\n"
          "  --startup-timeout S  wall time to wait for the firmware's first command, 0.01..3600 s (default 120)\n"
@@ -137,13 +144,15 @@ int main(int argc, char** argv) {
   }
   bool plant_differs = false;
   bool print_grasp = false;
+  std::string sensors = "ideal", model_error = "none";
   const auto is_flag = [](const char* s) {
-    return std::strcmp(s, "--noise") == 0 || std::strcmp(s, "--plant-differs") == 0 || std::strcmp(s, "--print-grasp") == 0;
+    return std::strcmp(s, "--noise") == 0 || std::strcmp(s, "--plant-differs") == 0 || std::strcmp(s, "--print-grasp") == 0 ||
+           std::strcmp(s, "--whole-body-contact") == 0;
   };
   const auto is_option = [](const char* s) {
     for (const char* o : {"--ifaces", "--duration", "--gantry", "--push", "--fault", "--csv", "--log-every", "--latency",
                           "--timeout", "--first-contact", "--plant-urdf", "--mode", "--scenario",
-                          "--startup-timeout", "--watchdog-period"})
+                          "--startup-timeout", "--watchdog-period", "--drives", "--sensors", "--model-error", "--push-at"})
       if (std::strcmp(s, o) == 0) return true;
     return false;
   };
@@ -153,6 +162,29 @@ int main(int argc, char** argv) {
     long long n = 0;
     if (opt == "--noise") {
       cfg.noise = true;
+    } else if (opt == "--whole-body-contact") {
+      cfg.whole_body_contact = true;
+    } else if (opt == "--drives") {
+      if (std::strcmp(v, "ideal") == 0) cfg.realistic_drives = false;
+      else if (std::strcmp(v, "realistic") == 0) cfg.realistic_drives = true;
+      else return msg.set("--drives '%s': unknown drive model; one of ideal, realistic", v), false;
+    } else if (opt == "--sensors") {
+      if (!wbc::sim::parseSensorProfile(v, cfg.sensor_profile))
+        return msg.set("--sensors '%s': unknown sensor profile; one of ideal, realistic", v), false;
+      if (std::strcmp(v, "realistic") == 0) cfg.noise = true;  // a real sensor has its white noise too (as wbc_sim)
+      sensors = v;
+    } else if (opt == "--model-error") {
+      if (!wbc::sim::parseModelError(v, cfg.model_error))
+        return msg.set("--model-error '%s': one of none, realistic, or a seed 0..4294967295", v), false;
+      model_error = v;
+    } else if (opt == "--push-at") {
+      const char* colon = std::strchr(v, ':');
+      cfg.push_body = colon != nullptr ? std::string(v, colon) : std::string(v);
+      if (cfg.push_body.empty()) return msg.set("--push-at '%s': the body (a link of the URDF) is empty", v), false;
+      if (colon != nullptr) {
+        if (!wbc::apps::parseNumber("--push-at HEIGHT", colon + 1, 0.0, 3.0, "m", x, msg)) return false;
+        cfg.push_height_m = x;
+      }
     } else if (opt == "--plant-differs") {
       plant_differs = true;
     } else if (opt == "--print-grasp") {
@@ -266,6 +298,16 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "wbc_sim_bridge: %s on %s,%s,%s,%s: %g s, gantry until %g s, %zu push(es), %zu fault(s)\n",
                  realtime ? "real time" : "lockstep", names[0], names[1], names[2], names[3], cfg.duration_s, cfg.gantry_s,
                  cfg.pushes.size(), cfg.faults.size());
+    char where[64] = " origin";
+    if (std::isfinite(cfg.push_height_m)) std::snprintf(where, sizeof where, ", %g m above the ground", cfg.push_height_m);
+    std::fprintf(stderr, "wbc_sim_bridge: plant: drives %s, sensors %s%s, latency %d, model error %s, contact %s, pushes at the %s%s\n",
+                 cfg.realistic_drives ? "realistic" : "ideal", sensors.c_str(), cfg.noise ? " with noise" : "", cfg.latency_cycles,
+                 model_error.c_str(), cfg.whole_body_contact ? "the whole body" : "the soles only", cfg.push_body.c_str(), where);
+    if (cfg.model_error.enabled)  // a declared, deliberate difference: printed in full (as wbc_sim does)
+      std::fprintf(stderr, "wbc_sim_bridge: the plant's robot DELIBERATELY DIFFERS from the firmware's model (--model-error %s):\n%s",
+                   model_error.c_str(), wbc::sim::describeModelError(wbc::sim::modelErrorOf(cfg.urdf_path, cfg.model_error)).c_str());
+    if (cfg.sensor_profile.ft_sees_foot_mass)
+      std::fprintf(stderr, "wbc_sim_bridge: the F/T sensors see the foot's mass below them: run wbc_board with --ft-sees-foot-mass\n");
     const wbc::sim::BridgeResult r = realtime ? bridge.runRealtime(&g_signal, stderr) : bridge.runLockstep(&g_signal, stderr);
     const auto u = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };
     std::printf("mode=%s\ncycles=%llu\nplant_cycles=%llu\nfirst_contact_cycle=%lld\n", realtime ? "realtime" : "lockstep", u(r.cycles),
@@ -275,6 +317,7 @@ int main(int argc, char** argv) {
                 r.firmware_silent ? 1 : 0, static_cast<long long>(r.first_all_damping_cycle), r.fell ? 1 : 0);
     std::printf("sole_slip_max_m=%.6g\nsole_tilt_max_rad=%.6g\nbase_height_min_m=%.6g\nwall_time_s=%.3f\n", r.sole_slip_max_m,
                 r.sole_tilt_max_rad, r.base_height_min_m, r.wall_time_s);
+    std::printf("non_sole_contact_cycles=%llu\n", u(r.non_sole_contact_cycles));
     std::printf("commands_received=%llu\ncommands_accepted=%llu\ncrc_errors=%llu\nmalformed=%llu\nrepeated=%llu\nreordered=%llu\n",
                 u(r.bus.commands_received), u(r.bus.commands_accepted), u(r.bus.crc_errors), u(r.bus.malformed), u(r.bus.repeated),
                 u(r.bus.reordered));

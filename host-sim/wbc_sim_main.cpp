@@ -72,6 +72,8 @@ const char* usageText() {
          "  --no-com-offset     the controller's CoM model-error estimator off (default on; docs/controller.md)\n"
          "  --no-contact-state  the controller's tipping/sliding foot detection off (default on; docs/controller.md)\n"
          "  --tipping-margin M  a tipping foot's CoP is kept M m further inside, 0..0.1 (default 0: no QP reaction)\n"
+         "  --cop-rate-weight S rate penalty on the soles' lateral CoP while both CoPs sit at a fore-aft\n"
+         "                      limit, 0..100 per (N m)^2 (docs/controller.md, \"CoP chatter\")\n"
          "  --latency N         sensor latency, 0..50 control cycles (default 0)\n"
          "  --sensors P         ideal | realistic (default ideal): realistic adds IMU biases, bias random\n"
          "                      walks and yaw drift, F/T offsets and the foot's mass, 19-bit encoders with a\n"
@@ -124,6 +126,7 @@ struct Args {
   bool com_offset = true;  ///< the controller's CoM model-error estimator (--no-com-offset: off)
   bool contact_state = true;  ///< tipping / sliding feet detection (--no-contact-state: off)
   double tipping_margin_m = -1.0;  ///< --tipping-margin M (negative: the default)
+  double cop_rate_weight = -1.0;   ///< --cop-rate-weight S (negative: the default)
   double duration = 0.0;
   bool duration_given = false, push_duration_given = false;
 };
@@ -140,7 +143,7 @@ Args parseArgs(int argc, char** argv) {
   const auto is_option = [](const char* s) {
     for (const char* o : {"--scenario", "--duration", "--push-direction", "--push-force", "--push-duration", "--push-start",
                           "--push2", "--push-at", "--latency", "--drives", "--out", "--log-every", "--plant-urdf",
-                          "--sensors", "--model-error", "--tipping-margin"})
+                          "--sensors", "--model-error", "--tipping-margin", "--cop-rate-weight"})
       if (std::strcmp(s, o) == 0) return true;
     return false;
   };
@@ -212,6 +215,9 @@ Args parseArgs(int argc, char** argv) {
     } else if (opt == "--tipping-margin") {
       if (!wbc::apps::parseNumber(o, v, 0.0, 0.1, "m", x, msg)) return false;
       a.tipping_margin_m = x;
+    } else if (opt == "--cop-rate-weight") {
+      if (!wbc::apps::parseNumber(o, v, 0.0, 100.0, "1/(N m)^2", x, msg)) return false;
+      a.cop_rate_weight = x;
     } else if (opt == "--log-every") {
       if (!wbc::apps::parseInteger(o, v, 1, 1000000, "control cycles", n, msg)) return false;
       a.base.log_every = static_cast<int>(n);
@@ -232,13 +238,14 @@ Args parseArgs(int argc, char** argv) {
   if (a.push_dir != "all" && !wbc::sim::parsePushDirection(a.push_dir, d))
     usageError("--push-direction '" + a.push_dir + "': unknown direction; one of front, back, left, right, all");
   if (a.sensors == "realistic") a.base.sensor_noise = true;  // a real sensor has its white noise too
-  if (!a.com_offset || !a.contact_state || a.tipping_margin_m >= 0.0) {
+  if (!a.com_offset || !a.contact_state || a.tipping_margin_m >= 0.0 || a.cop_rate_weight >= 0.0) {
     const bool com_offset = a.com_offset, contact_state = a.contact_state;
-    const double margin = a.tipping_margin_m;
+    const double margin = a.tipping_margin_m, cop_rate = a.cop_rate_weight;
     a.base.tune_controller = [=](wbc::toro_like::BalanceConfig& c) {
       c.com_offset.enabled = com_offset;
       c.contact_state.enabled = contact_state;
       if (margin >= 0.0) c.contact_state.tipping_cop_margin_m = margin;
+      if (cop_rate >= 0.0) c.distribution.saturated_moment_rate_weight_sole[0] = cop_rate;
     };
   }
   if (a.force && a.out_dir.empty()) usageError("--force needs --out (without --out every run gets a fresh folder)");
@@ -627,7 +634,7 @@ int main(int argc, char** argv) {
       (run.object_row ? object_rows : rows).push_back({run.name, r, note});
       if (!run.search || r.interrupted) continue;
       // Largest survived impulse (wbc::sim::pushSurvived: no slip, no tilt, no safe mode, the
-      // CoM back at its set-point): the push force raised in 25 N steps until the first failure.
+      // CoM back at its set-point).
       const ScenarioOptions& o = run.o;
       double survived = wbc::sim::pushSurvived(r) ? o.push_force_N : 0.0;
       std::string first_failure = wbc::sim::pushVerdict(r);
@@ -635,7 +642,10 @@ int main(int argc, char** argv) {
       bool complete = true;
       ScenarioOptions s = o;
       s.csv_path = (output.folder / (run.name + "_search.csv")).string();  // the last search run's log
-      for (double f = o.push_force_N + 25.0; survived > 0.0 && f <= 600.0; f += 25.0) {
+      // From the scenario's impulse in 25 N steps: up while survived, or (the first one failed)
+      // down to the largest one survived, >= 25 N.
+      const double step_N = survived > 0.0 ? 25.0 : -25.0;
+      for (double f = o.push_force_N + step_N; f <= 600.0 && f >= 25.0 - 1e-9; f += step_N) {
         s.push_force_N = f;
         s.progress = [&](double t, double T) { printProgress(run.name + " " + std::to_string(static_cast<int>(f)) + " N", t, T); };
         const ScenarioResult q = wbc::sim::runScenario(s);
@@ -645,12 +655,10 @@ int main(int argc, char** argv) {
           stopped_at_s = static_cast<double>(q.cycles) * 1e-3;
           break;
         }
-        if (!wbc::sim::pushSurvived(q)) {
-          first_failure = wbc::sim::pushVerdict(q);
-          failed_at = f;
-          break;
-        }
-        survived = f;
+        const bool ok_f = wbc::sim::pushSurvived(q);
+        if (ok_f) survived = f;
+        else first_failure = wbc::sim::pushVerdict(q), failed_at = f;
+        if (ok_f != (step_N > 0.0)) break;  // up: the first failure; down: the first survival
       }
       if (std::find(written.begin(), written.end(), run.name + "_search.csv") == written.end() && fs::exists(s.csv_path))
         written.push_back(run.name + "_search.csv");
@@ -731,6 +739,8 @@ int main(int argc, char** argv) {
       if (r.kind == ScenarioKind::kExpC)
         appendf(summary, "%-13s object error max %.2f mm (H_D on the CoM) and %.2f mm (on the world); CoM moved up to %.1f mm\n", "",
                 1e3 * ob.phase1_error_max_m, 1e3 * ob.phase2_error_max_m, 1e3 * ob.com_excursion_max_m);
+      appendf(summary, "%-13s soles: slip max %.2f mm, tilt max %.4f rad; odometry error at the end %.2f mm (truth)\n", "",
+              1e3 * r.sole_slip_max_m, r.sole_tilt_max_rad, 1e3 * r.odometry_error_end_m);
       if (r.kind == ScenarioKind::kGrasp)
         appendf(summary, "%-13s palm slip max %.2f mm, lifted %.1f mm, %s\n", "", 1e3 * ob.slip_max_m, 1e3 * ob.lift_height_m,
                 ob.ended_on_table ? "back on the table, hands off" : "NOT back on the table");

@@ -29,6 +29,9 @@ struct BoardOptions {
   bool budget = false;          ///< print the cycle budget histograms
   std::int64_t stall_cycle = -1;  ///< fault injection: the loop cycle whose work is delayed (-1: none)
   std::uint64_t stall_ms = 0;     ///< by this much wall time (a cold first cycle, a preempted one)
+  /// The foot F/T sensors sit above the foot and weigh it (ComOffsetConfig::ft_sees_mass_below):
+  /// a fact of the robot's build; wbc_sim_bridge --sensors realistic models it.
+  bool ft_sees_foot_mass = false;
 };
 
 inline const char* boardUsage() {
@@ -40,6 +43,8 @@ inline const char* boardUsage() {
          "  --fifo PRIO                SCHED_FIFO priority 1..99 (0, the default: leave the scheduler alone)\n"
          "  --cpu N                    pin the loop to CPU 0..1023 (default: no pinning)\n"
          "  --lock-memory              mlockall the process\n"
+         "  --ft-sees-foot-mass        the foot F/T sensors weigh the foot below them (the CoM estimator removes\n"
+         "                             its model weight; wbc_sim_bridge --sensors realistic)\n"
          "  --kp NM_PER_RAD            hold stiffness, 0..10000 N m/rad (default 40)\n"
          "  --kd NMS_PER_RAD           hold damping, 0..50 N m s/rad (default 2)\n"
          "  --auto-reenable-cycles N   re-enable after N healthy cycles in damping, 0..100000000 (0: never)\n"
@@ -151,7 +156,9 @@ inline ArgsStatus parseBoardArgs(int argc, char** argv, BoardOptions& opt, ArgsM
   const int defaults = defaultInterfaces(default_names, kBoardBuses + 1, msg);
   if (defaults == kBoardBuses) std::memcpy(opt.ifaces, default_names, sizeof opt.ifaces);
   bool ifaces_given = false;
-  auto is_flag = [](const char* a) { return std::strcmp(a, "--lock-memory") == 0 || std::strcmp(a, "--budget") == 0; };
+  auto is_flag = [](const char* a) {
+    return std::strcmp(a, "--lock-memory") == 0 || std::strcmp(a, "--budget") == 0 || std::strcmp(a, "--ft-sees-foot-mass") == 0;
+  };
   auto is_option = [](const char* a) {
     const char* known[] = {"--ifaces", "--cycles", "--period-us", "--fifo", "--cpu", "--kp", "--kd",
                            "--auto-reenable-cycles", "--max-overruns", "--startup-timeout-cycles", "--clock",
@@ -167,6 +174,8 @@ inline ArgsStatus parseBoardArgs(int argc, char** argv, BoardOptions& opt, ArgsM
       opt.loop.lock_memory = true;
     } else if (std::strcmp(a, "--budget") == 0) {
       opt.budget = true;
+    } else if (std::strcmp(a, "--ft-sees-foot-mass") == 0) {
+      opt.ft_sees_foot_mass = true;
     } else if (std::strcmp(a, "--clock") == 0) {
       if (std::strcmp(v, "monotonic") == 0) opt.clock = BoardClock::kMonotonic;
       else if (std::strcmp(v, "lockstep") == 0) opt.clock = BoardClock::kLockstep;

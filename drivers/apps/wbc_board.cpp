@@ -171,7 +171,8 @@ int main(int argc, char** argv) {
   wbc::board::FirmwareConfig fw_config;
   fw_config.hold = opt.hold;
   static BoardFirmware firmware;
-  const tl::BalanceConfig balance = tl::defaultBalanceConfig();
+  tl::BalanceConfig balance = tl::defaultBalanceConfig();
+  balance.com_offset.ft_sees_mass_below = opt.ft_sees_foot_mass;
   fw_config.fault_damping_Nm_s_per_rad = balance.safety.safe_damping_Nms_rad;
   fw_config.hold.safe_damping_Nm_s_per_rad = balance.safety.safe_damping_Nms_rad;
   const wbc::control::ConfigCheck check = firmware.configure(model, balance, fw_config, opt.mission);

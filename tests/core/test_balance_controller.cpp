@@ -250,6 +250,18 @@ TEST_CASE("GIVEN invalid configurations WHEN configured THEN each is refused wit
   c = tl::defaultBalanceConfig();
   c.distribution.moment_rate_weight_sole[0] = std::numeric_limits<double>::quiet_NaN();
   expect(c, ConfigError::kBadWeights);
+  c = tl::defaultBalanceConfig();
+  c.distribution.saturated_moment_rate_weight_sole[0] = -1.0;
+  expect(c, ConfigError::kBadWeights);
+  c = tl::defaultBalanceConfig();
+  c.distribution.saturated_moment_rate_weight_sole[1] = std::numeric_limits<double>::infinity();
+  expect(c, ConfigError::kBadWeights);
+  c = tl::defaultBalanceConfig();
+  c.distribution.saturation_band_m = 0.0;
+  expect(c, ConfigError::kBadWeights);
+  c = tl::defaultBalanceConfig();
+  c.distribution.saturation_band_m = std::numeric_limits<double>::quiet_NaN();
+  expect(c, ConfigError::kBadWeights);
   static tl::Model empty;
   CHECK(ctrl.configure(empty, tl::defaultBalanceConfig()).error == ConfigError::kModelNotInitialized);
   // A refused configuration leaves the controller unconfigured: activate says so.

@@ -82,6 +82,7 @@ TEST_CASE("GIVEN the wrench QP's rate penalty on WHEN it solves THEN nothing all
   control::DistributionConfig c;
   c.force_rate_weight = 0.1;
   c.moment_rate_weight_sole = Vector3(1.0, 0.5, 0.0);
+  c.saturated_moment_rate_weight_sole = Vector3(2.0, 0.0, 0.0);
   REQUIRE(wd.configure(c));
   std::array<control::ContactSlot, 2> slots{};
   for (auto& s : slots) {
@@ -95,6 +96,7 @@ TEST_CASE("GIVEN the wrench QP's rate penalty on WHEN it solves THEN nothing all
   const AllocationCounts n = countDuring([&] {
     for (int k = 0; k < 10; ++k) {
       W[3] = (k % 2 == 0) ? 5.0 : -5.0;
+      W[4] = k < 5 ? 0.0 : -300.0;  // then both CoPs at the front limit: the scheduled weight acts
       (void)wd.solve(slots, W);  // the penalised solves
     }
   });

@@ -203,3 +203,105 @@ TEST_CASE("GIVEN both CoPs at their front limit WHEN the roll moment alternates 
   CHECK(step_plain > 0.0);
   CHECK(step_rate < 0.5 * step_plain);
 }
+
+namespace {
+/// The lateral CoP steps of `wd` under a roll moment switching sign every cycle, at pitch moment
+/// my (N m): the sum of |delta y| of the left CoP over 200 cycles, and the last left CoP x.
+struct RollRun {
+  double steps_m = 0.0, cop_x_m = 0.0, residual_max = 0.0;
+};
+RollRun alternateRoll(WrenchDistribution<2>& wd, const std::array<ContactSlot, 2>& slots, double my) {
+  RollRun run;
+  double y_prev = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    Vector6 W = Vector6::Zero();
+    W[2] = kMg;
+    W[4] = my;
+    W[3] = (k % 2 == 0) ? 15.0 : -15.0;
+    REQUIRE(qp::hasSolution(wd.solve(slots, W)));
+    for (int b = 0; b < 2; ++b) CHECK(contactViolation(wd.wrench(b), slots[static_cast<std::size_t>(b)]) < 1e-6);
+    const Vector3 cop = centerOfPressureSole(wd.wrench(0), slots[0].R_W_sole);
+    if (k > 0) run.steps_m += std::abs(cop.y() - y_prev);
+    y_prev = cop.y();
+    run.cop_x_m = cop.x();
+  }
+  return run;
+}
+}  // namespace
+
+TEST_CASE("GIVEN the saturation-scheduled rate penalty WHEN both CoPs sit at a fore-aft limit THEN the lateral CoP steps shrink as with the plain penalty, at either limit") {
+  static tl::Data d;
+  const auto slots = standingSlots(d);
+  static WrenchDistribution<2> plain, sched;
+  DistributionConfig c;
+  REQUIRE(plain.configure(c));
+  c.saturated_moment_rate_weight_sole = Vector3(1.0, 0.0, 0.0);
+  REQUIRE(sched.configure(c));
+  for (double my : {-400.0, 400.0}) {  // beyond the front edge, beyond the back edge
+    plain.resetWarmStart();
+    sched.resetWarmStart();
+    const RollRun p = alternateRoll(plain, slots, my);
+    const RollRun s = alternateRoll(sched, slots, my);
+    MESSAGE("m_y " << my << " N m: lateral CoP steps " << 1e3 * p.steps_m << " mm plain, " << 1e3 * s.steps_m << " mm scheduled");
+    CHECK(std::abs(s.cop_x_m) > 0.085);  // still at the limit
+    CHECK(p.steps_m > 0.0);
+    CHECK(s.steps_m < 0.5 * p.steps_m);
+  }
+}
+
+TEST_CASE("GIVEN the saturation-scheduled rate penalty WHEN the CoPs are away from the fore-aft limits THEN every solution equals the unpenalised one") {
+  // The lateral response must stay as fast as without the penalty (experiment C's side pushes).
+  static tl::Data d;
+  const auto slots = standingSlots(d);
+  static WrenchDistribution<2> plain, sched;
+  DistributionConfig c;
+  REQUIRE(plain.configure(c));
+  c.saturated_moment_rate_weight_sole = Vector3(1.0, 0.0, 0.0);
+  c.saturation_band_m = 0.01;
+  REQUIRE(sched.configure(c));
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int k = 0; k < 300; ++k) {
+    Vector6 W;
+    // pitch moments that keep the CoPs well inside (|x| < 5 cm of 9 cm), roll moments that
+    // saturate the lateral CoPs at times
+    W << 5.0 * u(rng), 30.0 * u(rng), kMg, 150.0 * u(rng), 15.0 * u(rng), 2.0 * u(rng);
+    REQUIRE(qp::hasSolution(plain.solve(slots, W)));
+    REQUIRE(qp::hasSolution(sched.solve(slots, W)));
+    for (int b = 0; b < 2; ++b) {
+      INFO("cop x " << centerOfPressureSole(plain.wrench(b), slots[static_cast<std::size_t>(b)].R_W_sole).x());
+      CHECK((sched.wrench(b) - plain.wrench(b)).norm() < 1e-9 * kMg);
+    }
+  }
+}
+
+TEST_CASE("GIVEN the saturation-scheduled rate penalty WHEN only one CoP sits at a fore-aft limit THEN it stays off") {
+  // The right contact rectangle is longer (a foot on a wider support): a pitch moment saturates
+  // the left CoP first. With one CoP free the roll split is not free; the schedule must not act.
+  static tl::Data d;
+  auto slots = standingSlots(d);
+  slots[1].length_m = 0.40;
+  static WrenchDistribution<2> plain, sched;
+  DistributionConfig c;
+  REQUIRE(plain.configure(c));
+  c.saturated_moment_rate_weight_sole = Vector3(1.0, 0.0, 0.0);
+  REQUIRE(sched.configure(c));
+  const double left_edge = 0.5 * slots[0].length_m - slots[0].contact.cop_margin_m;
+  const double right_edge = 0.5 * slots[1].length_m - slots[1].contact.cop_margin_m;
+  int compared = 0;
+  for (int k = 0; k < 200; ++k) {
+    Vector6 W = Vector6::Zero();
+    W[2] = kMg;
+    W[4] = -20.0 - 0.5 * k;  // a growing pitch moment forward
+    W[3] = (k % 2 == 0) ? 10.0 : -10.0;
+    REQUIRE(qp::hasSolution(plain.solve(slots, W)));
+    REQUIRE(qp::hasSolution(sched.solve(slots, W)));
+    const double x0 = centerOfPressureSole(plain.wrench(0), slots[0].R_W_sole).x();
+    const double x1 = centerOfPressureSole(plain.wrench(1), slots[1].R_W_sole).x();
+    if (x0 < left_edge - 1e-6 || x1 > right_edge - c.saturation_band_m - 1e-3) continue;  // only: left at its edge, right well inside
+    ++compared;
+    for (int b = 0; b < 2; ++b) CHECK((sched.wrench(b) - plain.wrench(b)).norm() < 1e-9 * kMg);
+  }
+  MESSAGE(compared << " of 200 solves had the left CoP at its front edge and the right one inside");
+  CHECK(compared > 20);
+}

@@ -96,11 +96,12 @@ TEST_CASE("GIVEN the firmware's options (timed commands, startup timeout, contro
   static wbc::apps::BoardOptions opt;
   std::string msg;
   REQUIRE(board({"--at", "3000:com:0,0,-0.02,1.5", "--at", "500:balance", "--at", "3000:stop", "--startup-timeout-cycles",
-                 "123", "--control", "/tmp/wbc.ctl", "--budget", "--at", "100:loadshare:0.25,0"},
+                 "123", "--control", "/tmp/wbc.ctl", "--budget", "--at", "100:loadshare:0.25,0", "--ft-sees-foot-mass"},
                 opt, msg) == ArgsStatus::kOk);
   CHECK(opt.hold.startup_timeout_cycles == 123);
   CHECK(std::string(opt.control_path) == "/tmp/wbc.ctl");
   CHECK(opt.budget);
+  CHECK(opt.ft_sees_foot_mass);
   REQUIRE(opt.mission.count == 4);
   using wbc::board::CommandKind;
   CHECK(opt.mission.items[0].kind == CommandKind::kLoadShare);
@@ -145,6 +146,7 @@ TEST_CASE("GIVEN a bad timed command or firmware option WHEN parsed THEN kError 
       {{"--startup-timeout-cycles", "0"}, "--startup-timeout-cycles '0': out of range"},
       {{"--control", ""}, "--control '': a path of 1..107 characters"},
       {{"--budget", "yes"}, "unexpected argument 'yes'"},
+      {{"--ft-sees-foot-mass", "1"}, "unexpected argument '1'"},
       {{"--stall", "600"}, "--stall '600': expected CYCLE:MS"},
       {{"--stall", ":600"}, "--stall ':600': expected CYCLE:MS"},
       {{"--stall", "-1:600"}, "--stall '-1': out of range"},

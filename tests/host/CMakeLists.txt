@@ -213,10 +213,12 @@ if(TARGET wbc_sim_bridge)
                    $<TARGET_FILE:wbc_can_broker> ${_bridge_out})
   add_test(NAME test_vcan_bridge_dualarm
            COMMAND bash ${_bridge_sh} dualarm $<TARGET_FILE:wbc_sim_bridge> $<TARGET_FILE:wbc_board> ${_bridge_out})
+  add_test(NAME test_vcan_bridge_harder
+           COMMAND bash ${_bridge_sh} harder $<TARGET_FILE:wbc_sim_bridge> $<TARGET_FILE:wbc_board> ${_bridge_out})
   add_test(NAME test_vcan_bridge_realtime
            COMMAND bash ${_bridge_sh} realtime $<TARGET_FILE:wbc_sim_bridge> $<TARGET_FILE:wbc_board> ${_bridge_out})
   set_tests_properties(test_vcan_bridge_push test_vcan_bridge_faults test_vcan_bridge_aarch64 test_vcan_bridge_dualarm
-                       test_vcan_bridge_realtime PROPERTIES
+                       test_vcan_bridge_harder test_vcan_bridge_realtime PROPERTIES
                        LABELS vcan SKIP_RETURN_CODE 77 RESOURCE_LOCK wbc_vcan TIMEOUT 1500)
 endif()
 

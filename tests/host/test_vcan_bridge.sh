@@ -25,6 +25,11 @@
 #       the plant at wall-clock pace, the firmware on its own timer: on native vcan it balances
 #       3 s with no overrun; in the VM (which cannot keep 1 kHz) the firmware at 10 ms starts,
 #       finds every node and holds the held plant
+#   test_vcan_bridge.sh harder BRIDGE BOARD OUTDIR
+#       the harder plant over CAN (realistic drives and sensors, model error "realistic", whole-
+#       body contact, latency 1; the board told its F/T sensors weigh the feet): the robot stands
+#       and takes a 15 N s push from the front at 4 s: no fall, no damping, no contact other than
+#       the soles, no sole slides > 5 mm or tilts > 0.02 rad, every frame once and in order
 #   test_vcan_bridge.sh reference WBC_SIM OUTDIR
 #       only the in-process reference of the push case (no vcan needed; natively it takes
 #       seconds, in the VM minutes)
@@ -191,6 +196,19 @@ case $mode in
                    exit !(n > 100 && s / n >= 0.24 && s / n <= 0.32 && z1 - z0 >= 0.07 && z1 - z0 <= 0.09) }' "$out/dualarm.csv" ||
       fail "dualarm: the load share or the lift is not what the firmware commanded"
     ;;
+  harder)
+    bridge=$1 board=$2 out=$3
+    mkdir -p "$out"
+    run harder 6.3 "$board --ft-sees-foot-mass" --drives realistic --sensors realistic --model-error realistic \
+      --whole-body-contact --latency 1 --push 4.3:front:75:0.2
+    grep -q 'DELIBERATELY DIFFERS' "$out/harder.bridge.err" || fail "harder: the model-error profile was not printed"
+    clean_wire "$out/harder.bridge.out" "$out/harder.board.out"
+    expect_eq "$out/harder.bridge.out" fell 0
+    expect_eq "$out/harder.bridge.out" first_all_damping_cycle -1
+    expect_eq "$out/harder.bridge.out" non_sole_contact_cycles 0
+    expect_le_f "$out/harder.bridge.out" sole_slip_max_m 0.005
+    expect_le_f "$out/harder.bridge.out" sole_tilt_max_rad 0.02
+    ;;
   realtime)
     bridge=$1 board=$2 out=$3
     mkdir -p "$out"
@@ -226,7 +244,7 @@ case $mode in
     fi
     ;;
   *)
-    echo "usage: test_vcan_bridge.sh push|faults|dualarm|aarch64|realtime|reference ..."
+    echo "usage: test_vcan_bridge.sh push|faults|dualarm|aarch64|harder|realtime|reference ..."
     exit 2
     ;;
 esac

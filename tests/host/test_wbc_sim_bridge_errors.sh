@@ -41,6 +41,12 @@ refused "ifaces long" 2 "an interface name has at most 15" --ifaces a,b,c,abcdef
 refused "mode" 2 "--mode 'fast': must be lockstep or realtime" --mode fast
 refused "gantry" 2 "--gantry 20 s must be shorter than --duration 10 s" --gantry 20 --duration 10
 refused "latency" 2 "--latency '51': out of range" --latency 51
+refused "drives" 2 "--drives 'foo': unknown drive model; one of ideal, realistic" --drives foo
+refused "sensors" 2 "--sensors 'x': unknown sensor profile; one of ideal, realistic" --sensors x
+refused "model error" 2 "--model-error '-3': one of none, realistic, or a seed 0..4294967295" --model-error -3
+refused "push-at empty body" 2 "--push-at ':1': the body (a link of the URDF) is empty" --push-at :1
+refused "push-at height" 2 "--push-at HEIGHT '9': out of range; must be in [0, 3] m" --push-at torso:9
+refused "push-at unknown link" 2 "push body 'nosuch': the URDF" --push-at nosuch --ifaces nosuch0,nosuch1,nosuch2,nosuch3
 refused "unknown option" 2 "unknown option '--bogus'" --bogus
 refused "missing value" 2 "option --csv needs a value" --csv
 refused "csv empty" 2 "--csv '': an empty file name" --csv ""

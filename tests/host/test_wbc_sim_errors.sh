@@ -58,6 +58,9 @@ refused "duration 1e7" 2 "--duration '1e7': out of range; must be in [0.001, 864
 refused "duration 0" 2 "--duration '0': out of range" --duration 0
 refused "duration inf" 2 "--duration 'inf': not a finite decimal number" --duration inf
 refused "duration 1,5" 2 "--duration '1,5': not a finite decimal number" --duration 1,5
+refused "cop-rate-weight -1" 2 "--cop-rate-weight '-1': out of range; must be in [0, 100] 1/(N m)^2" --cop-rate-weight -1
+refused "cop-rate-weight nan" 2 "--cop-rate-weight 'nan': not a finite decimal number" --cop-rate-weight nan
+refused "cop-rate-weight missing" 2 "--cop-rate-weight" --cop-rate-weight
 refused "latency 2.9" 2 "--latency '2.9': not an integer; must be an integer in [0, 50] control cycles" --latency 2.9
 refused "latency 0x10" 2 "--latency '0x10': not an integer" --latency 0x10
 refused "latency 1e10" 2 "--latency '1e10': not an integer" --latency 1e10

@@ -102,6 +102,14 @@ struct DistributionConfig {
   /// The fixed point is unchanged; where W does not fix F it slows R's pull by S / R cycles.
   double force_rate_weight = 0.0;
   Vector3 moment_rate_weight_sole = Vector3::Zero();
+  /// S_sat, a rate penalty on the soles' moments (per (N m)^2, sole frame) scheduled by the
+  /// fore-aft CoP saturation of the previous solution: scale g in [0, 1] rises linearly from 0
+  /// to 1 as every loaded foot's CoP x enters the last saturation_band_m before the same
+  /// fore-aft limit (front or back). It removes the lateral CoP chatter once the pitch moment
+  /// saturates both CoPs (the roll split is then nearly free) and leaves the lateral response
+  /// alone otherwise (docs/controller.md, "CoP chatter"). Zero = off.
+  Vector3 saturated_moment_rate_weight_sole = Vector3::Zero();
+  double saturation_band_m = 0.01;  ///< > 0
   /// |sum Ad^T F - W| beyond these: kFlagWrenchResidual (the wrench is not realisable).
   double residual_force_tolerance_N = 20.0;
   double residual_moment_tolerance_Nm = 5.0;
@@ -294,6 +302,7 @@ ConfigCheck validateConfig(const Model<NJ, NF>& model, const BalanceConfig<NJ, N
   const DistributionConfig& d = c.distribution;
   if (!d.wrench_weight.allFinite() || (d.wrench_weight.array() <= 0.0).any() || !positive(d.force_regularization) ||
       !positive(d.moment_regularization) || !detail::nonNegative(d.force_rate_weight) || !detail::finiteNonNegative(d.moment_rate_weight_sole) ||
+      !detail::finiteNonNegative(d.saturated_moment_rate_weight_sole) || !positive(d.saturation_band_m) ||
       !positive(d.residual_force_tolerance_N) ||
       !positive(d.residual_moment_tolerance_Nm) || !qp::isValid(d.qp))
     return {ConfigError::kBadWeights, -1};

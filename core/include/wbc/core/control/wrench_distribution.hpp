@@ -17,6 +17,7 @@
 ///   |m_z| <= mu_t f_z                        torsional friction
 /// 12 rows per contact. A slot that is not in contact gets F_b = 0 (6 equalities).
 /// Infeasible: the solver's least-violating solution and a status flag (never a stop).
+#include <algorithm>
 #include <array>
 
 #include "wbc/core/control/balance_config.hpp"
@@ -100,19 +101,45 @@ class WrenchDistribution {
   }
 
  private:
-  /// |F - F_prev|_S^2 with S_b = diag(s_f I, R_b diag(s_m) R_b^T): the moment weights act
-  /// on the sole-frame components (m_x of the sole: its lateral CoP).
+  /// |F - F_prev|_S^2 with S_b = diag(s_f I, R_b diag(s_m + g s_sat) R_b^T): the moment
+  /// weights act on the sole-frame components (m_x of the sole: its lateral CoP); g is the
+  /// fore-aft saturation of F_prev (saturationScale).
   void addRatePenalty(const std::array<ContactSlot, NB>& slots) {
     typename Qp::Problem& p = problem_;
+    const double g = config_.saturated_moment_rate_weight_sole.isZero(0.0) ? 0.0 : saturationScale(slots);
+    const Vector3 s_m = config_.moment_rate_weight_sole + g * config_.saturated_moment_rate_weight_sole;
     for (int b = 0; b < NB; ++b) {
       const Matrix3& R = slots[static_cast<std::size_t>(b)].R_W_sole;
-      const Matrix3 S_m = R * config_.moment_rate_weight_sole.asDiagonal() * R.transpose();
+      const Matrix3 S_m = R * s_m.asDiagonal() * R.transpose();
       const int o = 6 * b;
       p.H.template block<3, 3>(o, o).diagonal().array() += config_.force_rate_weight;
       p.H.template block<3, 3>(o + 3, o + 3) += S_m;
       p.g.template segment<3>(o) -= config_.force_rate_weight * F_prev_.template segment<3>(o);
       p.g.template segment<3>(o + 3) -= S_m * F_prev_.template segment<3>(o + 3);
     }
+  }
+
+  /// g in [0, 1]: how far every loaded foot's previous CoP x sits inside the last
+  /// saturation_band_m before one and the same fore-aft limit (the larger of front and back);
+  /// 0 without a loaded foot. Continuous in F_prev, so the schedule itself cannot chatter.
+  double saturationScale(const std::array<ContactSlot, NB>& slots) const {
+    double front = 1.0, back = 1.0;
+    bool any = false;
+    for (int b = 0; b < NB; ++b) {
+      const ContactSlot& s = slots[static_cast<std::size_t>(b)];
+      if (!s.active) continue;
+      const Vector6 F = F_prev_.template segment<6>(6 * b);
+      const double f_z = s.R_W_sole.col(2).dot(F.template head<3>());
+      if (f_z <= 1e-9) return 0.0;
+      any = true;
+      const double x = -s.R_W_sole.col(1).dot(F.template tail<3>()) / f_z;
+      const double edge = 0.5 * s.length_m - s.contact.cop_margin_m;
+      const double band = config_.saturation_band_m;
+      const auto ramp = [band](double depth) { return depth <= 0.0 ? 0.0 : (depth >= band ? 1.0 : depth / band); };
+      front = std::min(front, ramp(x - (edge - band)));
+      back = std::min(back, ramp(-x - (edge - band)));
+    }
+    return any ? std::max(front, back) : 0.0;
   }
 
   void addContactRows(const ContactSlot& s, int o) {
