@@ -94,25 +94,31 @@ struct SimBridge::Impl {
     for (int i = 0; i < 2; ++i) emu.bus(drivers::kToroFtBus[i]).setForceTorqueSample(s.force_torque[static_cast<std::size_t>(i)].wrench_sensor);
   }
 
-  /// Step 2: waits until every bus has a command frame collected (wall timeout). Returns false
-  /// on the timeout; adds the frames beyond one per bus to `extra`.
-  bool awaitCommandSet(std::uint64_t t_ns, double timeout_s, std::uint64_t& extra) {
+  /// Collects the buses' command frames for t_ns for up to wait_s of wall time, or (until_all_set)
+  /// until every bus has one. count: the frames collected per bus so far. Returns whether every
+  /// bus has one.
+  bool collectFor(std::uint64_t t_ns, double wait_s, bool until_all_set, int (&count)[drivers::proto::kMaxBuses]) {
     const auto start = std::chrono::steady_clock::now();
     for (;;) {
       bool all = true;
-      int count[drivers::proto::kMaxBuses] = {};
       for (int b = 0; b < layout.num_buses; ++b) {
         count[b] = emu.collect(b, t_ns);
         all = all && count[b] > 0;
       }
-      if (all) {
-        for (int b = 0; b < layout.num_buses; ++b) extra += static_cast<std::uint64_t>(count[b] - 1);
-        return true;
-      }
       const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      if (waited >= timeout_s) return false;
-      emu.waitReadable(static_cast<std::int64_t>((timeout_s - waited) * 1e9));
+      if ((all && until_all_set) || waited >= wait_s) return all;
+      emu.waitReadable(static_cast<std::int64_t>((wait_s - waited) * 1e9));
     }
+  }
+
+  /// Step 2: waits until every bus has a command frame collected (wall timeout). Returns false
+  /// on the timeout; adds the frames beyond one per bus to *extra (nullptr: not counted).
+  bool awaitCommandSet(std::uint64_t t_ns, double timeout_s, std::uint64_t* extra) {
+    int count[drivers::proto::kMaxBuses] = {};
+    if (!collectFor(t_ns, timeout_s, true, count)) return false;
+    if (extra != nullptr)
+      for (int b = 0; b < layout.num_buses; ++b) *extra += static_cast<std::uint64_t>(count[b] - 1);
+    return true;
   }
 
   /// At the first command set. A firmware whose first cycle outlasted a first-contact interval
@@ -121,15 +127,10 @@ struct SimBridge::Impl {
   /// those sets (the latest wins), counted as startup_catchup_frames, so that lockstep starts in
   /// phase: no set is then taken for the period after the one it answers.
   void absorbStartupCatchUp(std::uint64_t t_ns, BridgeResult& r) {
-    const auto start = std::chrono::steady_clock::now();
-    for (;;) {
-      const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      if (waited >= cfg.first_contact_s) break;
-      emu.waitReadable(static_cast<std::int64_t>((cfg.first_contact_s - waited) * 1e9));
-      for (int b = 0; b < layout.num_buses; ++b) (void)emu.collect(b, t_ns);
-    }
+    int count[drivers::proto::kMaxBuses] = {};
+    (void)collectFor(t_ns, cfg.first_contact_s, false, count);
     std::uint64_t frames = 0;
-    for (int b = 0; b < layout.num_buses; ++b) frames += static_cast<std::uint64_t>(emu.collect(b, t_ns));
+    for (int b = 0; b < layout.num_buses; ++b) frames += static_cast<std::uint64_t>(count[b]);
     r.startup_catchup_frames = frames - static_cast<std::uint64_t>(layout.num_buses);
   }
 
@@ -343,8 +344,8 @@ BridgeResult SimBridge::runLockstep(const volatile int* stop, std::FILE* progres
       break;
     }
     const bool contact = r.first_contact_cycle >= 0;
-    std::uint64_t startup_extra = 0;  // before contact: part of the catch-up counted below
-    if (!m.awaitCommandSet(t_ns, contact ? m.cfg.timeout_s : m.cfg.first_contact_s, contact ? r.extra_command_frames : startup_extra)) {
+    // Before contact the frames beyond one set are the catch-up, counted by absorbStartupCatchUp.
+    if (!m.awaitCommandSet(t_ns, contact ? m.cfg.timeout_s : m.cfg.first_contact_s, contact ? &r.extra_command_frames : nullptr)) {
       const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
       if (contact || waited > m.cfg.startup_timeout_s) {
         r.firmware_silent = true;  // it stopped, or it never started

@@ -55,5 +55,25 @@ case "$pngs" in *good*) ;; *) bad "only good.csv named: not plotted ($pngs)" ;; 
 rc=$?
 [ "$rc" -eq 2 ] && grep -qF "not a folder" "$tmp/err3" || bad "a missing folder: rc $rc"
 
+# plot_cop_chatter.py (docs/controller.md, "CoP chatter"): two push logs -> one PNG and each
+# log's lateral CoP variation; a log without a push, a non-log and a missing one are named.
+chatter="$(dirname "$script")/plot_cop_chatter.py"
+(cd "$tmp" && "$sim" --scenario push --push-direction back --no-search --no-plots --duration 5.3 --out push >push.out 2>&1) ||
+  bad "wbc_sim did not write a push log"
+"$py" "$chatter" "$tmp/push/push_back.csv" "$tmp/push/push_back.csv" "$tmp/chatter.png" >"$tmp/c.out" 2>"$tmp/c.err"
+rc=$?
+[ "$rc" -eq 0 ] && [ -s "$tmp/chatter.png" ] && grep -q "lateral CoP total variation [0-9]* mm" "$tmp/c.out" ||
+  { bad "plot_cop_chatter on two push logs: rc $rc"; sed 's/^/    | /' "$tmp/c.err" | head; }
+"$py" "$chatter" "$d/good.csv" "$tmp/push/push_back.csv" "$tmp/c2.png" >/dev/null 2>"$tmp/c2.err"
+rc=$?
+[ "$rc" -eq 1 ] && grep -qF "good.csv: no push in this log" "$tmp/c2.err" || bad "plot_cop_chatter, a log without a push: rc $rc"
+"$py" "$chatter" "$d/binary.csv" "$tmp/push/push_back.csv" "$tmp/c3.png" >/dev/null 2>"$tmp/c3.err"
+rc=$?
+[ "$rc" -eq 1 ] && grep -qF "binary.csv" "$tmp/c3.err" || bad "plot_cop_chatter, a binary file: rc $rc"
+"$py" "$chatter" "$tmp/push/push_back.csv" >/dev/null 2>"$tmp/c4.err"
+rc=$?
+[ "$rc" -eq 2 ] && grep -qF "usage:" "$tmp/c4.err" || bad "plot_cop_chatter, one argument: rc $rc"
+grep -q "Traceback" "$tmp"/c*.err && bad "plot_cop_chatter: a traceback"
+
 if [ "$fail" -eq 0 ]; then echo "PASS: bad logs named and skipped, the rest plotted"; fi
 [ "$fail" -eq 0 ]

@@ -4,11 +4,13 @@
 #include <doctest/doctest.h>
 
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -27,6 +29,22 @@ namespace {
 constexpr double kSweepErrorBound_m = 0.005;
 constexpr double kCombinedObjectBound_m = 0.005;
 constexpr double kCombinedComBound_m = 0.01;
+
+/// The files the tests write (logs, edited URDFs) go to a folder of this process under the
+/// system's temporary directory, removed at exit, never into the working directory.
+std::string scratch(const std::string& name) {
+  struct Folder {
+    std::filesystem::path path =
+        std::filesystem::temp_directory_path() / ("wbc_test_scenarios_" + std::to_string(static_cast<long>(getpid())));
+    Folder() { std::filesystem::create_directories(path); }
+    ~Folder() {
+      std::error_code ec;
+      std::filesystem::remove_all(path, ec);
+    }
+  };
+  static const Folder folder;
+  return (folder.path / name).string();
+}
 }  // namespace
 
 namespace {
@@ -363,7 +381,7 @@ TEST_CASE("smoke: GIVEN the bar in the hands WHEN the dual-arm task takes it and
   o.kind = ScenarioKind::kExpB;
   o.duration_s = 3.4;  // the lift ends at 2.4 s; exp_b's gamma steps start at 5 s
   o.partial_run = true;  // deliberately stops before exp_b's gamma steps
-  o.csv_path = "test_scenarios_bar.csv";
+  o.csv_path = scratch("test_scenarios_bar.csv");
   const ScenarioResult r = runScenario(o);
   CHECK_FALSE(r.fell);
   CHECK_FALSE(r.object.grasp_lost);
@@ -415,7 +433,7 @@ TEST_CASE("smoke: GIVEN a short stand WHEN run THEN it balances and writes its l
   ScenarioOptions o;
   o.kind = ScenarioKind::kStand;
   o.duration_s = 1.5;
-  o.csv_path = "test_scenarios_smoke.csv";
+  o.csv_path = scratch("test_scenarios_smoke.csv");
   const ScenarioResult r = runScenario(o);
   CHECK_FALSE(r.fell);
   CHECK(r.cycles == 1500);
@@ -439,7 +457,7 @@ std::string urdfWithShankMass(const std::string& mass, const std::string& name) 
   const std::size_t at = s.find(from);
   REQUIRE(at != std::string::npos);
   s.replace(at, from.size(), "<mass value=\"" + mass + "\"/>");
-  const std::string path = "test_scenarios_" + name + ".urdf";
+  const std::string path = scratch("test_scenarios_" + name + ".urdf");
   std::ofstream(path) << s;
   return path;
 }
@@ -527,7 +545,7 @@ TEST_CASE("smoke: GIVEN a log file that cannot grow (a full disk) WHEN a run log
   ScenarioOptions o;
   o.kind = ScenarioKind::kStand;
   o.duration_s = 1.0;  // ~120 kB of log
-  o.csv_path = "test_scenarios_full.csv";
+  o.csv_path = scratch("test_scenarios_full.csv");
   std::remove(o.csv_path.c_str());
   rlimit old{};
   REQUIRE(getrlimit(RLIMIT_FSIZE, &old) == 0);
@@ -561,7 +579,7 @@ TEST_CASE("smoke: GIVEN a stop request (a signal) WHEN running THEN the run ends
   ScenarioOptions o;
   o.kind = ScenarioKind::kStand;
   o.duration_s = 30.0;
-  o.csv_path = "test_scenarios_stop.csv";
+  o.csv_path = scratch("test_scenarios_stop.csv");
   o.stop = &stop;
   o.progress = [](double t, double) {
     if (t >= 1.0) stop = SIGINT;  // called after the cycle that reached 1 s
