@@ -67,21 +67,25 @@ const char* usageText() {
          "  --push-start S      push start, 0.5..3600 s (default 2)\n"
          "  --push2 DIR:START   a second push (same force and duration) from DIR at START s, after the first\n"
          "  --no-search         push: skip the search for the largest survived impulse\n"
-         "  --noise             realistic sensor noise\n"
-         "  --whole-body-contact  every link's boxes touch the ground, not only the soles (default: soles)\n"
+         "  --ideal             the ideal plant: ideal drives and sensors, no model error, contact on the\n"
+         "                      soles only, latency 0 (default: the realistic plant, docs/simulator.md); the\n"
+         "                      options below still apply on top of it\n"
+         "  --noise             realistic sensor noise (on with --sensors realistic)\n"
+         "  --whole-body-contact  every link's boxes touch the ground, not only the soles (default: on;\n"
+         "                      with --ideal: soles only)\n"
          "  --no-com-offset     the controller's CoM model-error estimator off (default on; docs/controller.md)\n"
          "  --no-contact-state  the controller's tipping/sliding foot detection off (default on; docs/controller.md)\n"
          "  --tipping-margin M  a tipping foot's CoP is kept M m further inside, 0..0.1 (default 0: no QP reaction)\n"
          "  --cop-rate-weight S rate penalty on the soles' lateral CoP while both CoPs sit at a fore-aft\n"
          "                      limit, 0..100 per (N m)^2 (docs/controller.md, \"CoP chatter\")\n"
-         "  --latency N         sensor latency, 0..50 control cycles (default 0)\n"
-         "  --sensors P         ideal | realistic (default ideal): realistic adds IMU biases, bias random\n"
+         "  --latency N         sensor latency, 0..50 control cycles (default 1; --ideal: 0)\n"
+         "  --sensors P         ideal | realistic (default realistic; --ideal: ideal): realistic adds IMU biases, bias random\n"
          "                      walks and yaw drift, F/T offsets and the foot's mass, 19-bit encoders with a\n"
          "                      finite-difference velocity, and the --noise white noise (docs/simulator.md)\n"
-         "  --model-error M     none | realistic | SEED (default none): the plant's robot is the URDF with\n"
+         "  --model-error M     none | realistic | SEED (default realistic; --ideal: none): the plant's robot is the URDF with\n"
          "                      every link's mass +-10 %, CoM moved <= 2 cm, inertias +-20 %, seeded\n"
          "                      (realistic = seed 1); the controller keeps the nominal model\n"
-         "  --drives D          ideal | realistic joint drives (default ideal; realistic: torque loop,\n"
+         "  --drives D          ideal | realistic joint drives (default realistic; --ideal: ideal; realistic: torque loop,\n"
          "                      friction, rotor inertia, one cycle of command delay, end stops)\n"
          "  --out DIR           output folder for the CSV logs, summary.txt and PNG plots; it must be new\n"
          "                      or empty unless --force (default: a fresh wbc_sim_out/run-DATE-TIME,\n"
@@ -129,14 +133,26 @@ struct Args {
   double cop_rate_weight = -1.0;   ///< --cop-rate-weight S (negative: the default)
   double duration = 0.0;
   bool duration_given = false, push_duration_given = false;
+  /// --ideal: the ideal plant; otherwise the realistic one for every plant option not given.
+  bool ideal = false, drives_given = false, sensors_given = false, model_error_given = false, latency_given = false;
 };
+
+/// The default plant (issue 9): as hard as the real robot. Every plant option the command line
+/// did not give takes its realistic value; --ideal keeps the ideal ones.
+void realisticPlantDefaults(Args& a) {
+  if (!a.drives_given) a.base.realistic_drives = true;
+  if (!a.sensors_given) (void)wbc::sim::parseSensorProfile("realistic", a.base.sensor_profile), a.sensors = "realistic";
+  if (!a.model_error_given) (void)wbc::sim::parseModelError("realistic", a.base.model_error), a.model_error = "realistic";
+  if (!a.latency_given) a.base.sensor_latency_cycles = 1;
+  a.base.whole_body_contact = true;
+}
 
 Args parseArgs(int argc, char** argv) {
   Args a;
   ArgsMessage msg;
   const auto is_flag = [](const char* s) {
     for (const char* f : {"--no-feedforward", "--no-search", "--noise", "--no-plots", "--quick", "--force", "--plant-differs", "--visualize",
-                          "--whole-body-contact", "--no-com-offset", "--no-contact-state"})
+                          "--whole-body-contact", "--no-com-offset", "--no-contact-state", "--ideal"})
       if (std::strcmp(s, f) == 0) return true;
     return false;
   };
@@ -155,6 +171,7 @@ Args parseArgs(int argc, char** argv) {
     else if (opt == "--no-search") a.search = false;
     else if (opt == "--noise") a.base.sensor_noise = true;
     else if (opt == "--whole-body-contact") a.base.whole_body_contact = true;
+    else if (opt == "--ideal") a.ideal = true;
     else if (opt == "--no-com-offset") a.com_offset = false;
     else if (opt == "--no-contact-state") a.contact_state = false;
     else if (opt == "--no-plots") a.plots = false;
@@ -168,6 +185,7 @@ Args parseArgs(int argc, char** argv) {
       if (std::strcmp(v, "ideal") == 0) a.base.realistic_drives = false;
       else if (std::strcmp(v, "realistic") == 0) a.base.realistic_drives = true;
       else return msg.set("--drives '%s': unknown drive model; one of ideal, realistic", v), false;
+      a.drives_given = true;
     }
     else if (opt == "--out") {
       if (v[0] == '\0') return msg.set("--out '': an empty folder name"), false;
@@ -179,10 +197,12 @@ Args parseArgs(int argc, char** argv) {
       if (!wbc::sim::parseSensorProfile(v, a.base.sensor_profile))
         return msg.set("--sensors '%s': unknown sensor profile; one of ideal, realistic", v), false;
       a.sensors = v;
+      a.sensors_given = true;
     } else if (opt == "--model-error") {
       if (!wbc::sim::parseModelError(v, a.base.model_error))
         return msg.set("--model-error '%s': one of none, realistic, or a seed 0..4294967295", v), false;
       a.model_error = v;
+      a.model_error_given = true;
     } else if (opt == "--duration") {
       if (!wbc::apps::parseNumber(o, v, 1e-3, wbc::sim::kMaxDurationS, "s", x, msg)) return false;
       a.duration = x, a.duration_given = true;
@@ -212,6 +232,7 @@ Args parseArgs(int argc, char** argv) {
     } else if (opt == "--latency") {
       if (!wbc::apps::parseInteger(o, v, 0, 50, "control cycles", n, msg)) return false;
       a.base.sensor_latency_cycles = static_cast<int>(n);
+      a.latency_given = true;
     } else if (opt == "--tipping-margin") {
       if (!wbc::apps::parseNumber(o, v, 0.0, 0.1, "m", x, msg)) return false;
       a.tipping_margin_m = x;
@@ -237,6 +258,7 @@ Args parseArgs(int argc, char** argv) {
   PushDirection d{};
   if (a.push_dir != "all" && !wbc::sim::parsePushDirection(a.push_dir, d))
     usageError("--push-direction '" + a.push_dir + "': unknown direction; one of front, back, left, right, all");
+  if (!a.ideal) realisticPlantDefaults(a);
   if (a.sensors == "realistic") a.base.sensor_noise = true;  // a real sensor has its white noise too
   if (!a.com_offset || !a.contact_state || a.tipping_margin_m >= 0.0 || a.cop_rate_weight >= 0.0) {
     const bool com_offset = a.com_offset, contact_state = a.contact_state;
@@ -572,6 +594,7 @@ int main(int argc, char** argv) {
     appendf(banner, "  plant: %s\n  NOTE: %s\n", plant_urdf.c_str(), difference_note.c_str());
   else
     appendf(banner, "  plant: %s (checked: the same robot)\n", plant_urdf.c_str());
+  appendf(banner, "  plant profile: %s\n", args.ideal ? "ideal (--ideal), with the options given" : "realistic (the default; --ideal for the ideal plant)");
   appendf(banner, "  ground contact: %s; pushes at the %s%s\n",
           args.base.whole_body_contact ? "the whole body (every link's boxes)" : "the soles only", args.base.push_body.c_str(),
           std::isnan(args.base.push_height_m) ? " origin" : (", " + std::to_string(args.base.push_height_m).substr(0, 4) + " m high").c_str());

@@ -41,7 +41,7 @@ reference() {  # reference WBC_SIM OUTDIR: made anew unless newer than the wbc_s
   if [ -f "$2/reference/push_front.csv" ] && [ "$2/reference/push_front.csv" -nt "$1" ]; then return 0; fi
   echo "== the in-process reference (wbc_sim, the same plant and controller)"
   mkdir -p "$2"
-  "$1" --scenario push --push-direction front --push-start 10 --push2 left:13.5 --duration 16.8 --no-search --no-plots \
+  "$1" --ideal --scenario push --push-direction front --push-start 10 --push2 left:13.5 --duration 16.8 --no-search --no-plots \
     --out "$2/reference" --force > "$2/reference.log" 2>&1 || { cat "$2/reference.log"; echo "FAIL: the in-process reference run failed"; return 1; }
 }
 if [ "$mode" = reference ]; then

@@ -159,6 +159,29 @@ if [ "$rc" -ne 0 ]; then ok "--help on /dev/full: rc $rc"; else bad "--help on /
 run help --help
 if [ "$rc" -eq 0 ] && grep -qF "usage: wbc_sim" "$wd/out"; then ok "--help: rc 0, usage on stdout"; else bad "--help: rc $rc"; fi
 
+# ---- the default plant is the realistic one; --ideal the ideal one; options apply on top --------
+plant_banner() {  # plant_banner NAME WANT... -- ARGS...: a 0.05 s stand's banner has every WANT line
+  local name=$1 wants=() a
+  shift
+  while [ "$1" != -- ]; do wants+=("$1"); shift; done
+  shift
+  (cd "$wd" && rm -rf pb && "$sim" --scenario stand --duration 0.05 --no-plots --out pb "$@" >pb.out 2>pb.err)
+  local rc=$? miss=""
+  for a in "${wants[@]}"; do grep -qF -- "$a" "$wd/pb.out" || miss="$miss [$a]"; done
+  if [ "$rc" -eq 0 ] && [ -z "$miss" ]; then ok "$name: rc 0, the banner says so"; else bad "$name: rc $rc, missing$miss"; show "$wd/pb.out"; fi
+}
+plant_banner "default plant" "plant profile: realistic" "ground contact: the whole body" "sensors: realistic" "latency 1 cycles" \
+  "DELIBERATELY DIFFERS" "drives: realistic" --
+plant_banner "--ideal" "plant profile: ideal" "ground contact: the soles only" "sensors: ideal, latency 0 cycles" "model error: none" -- --ideal
+plant_banner "--ideal --drives realistic --latency 2" "plant profile: ideal" "drives: realistic" "sensors: ideal, latency 2 cycles" \
+  "model error: none" -- --ideal --drives realistic --latency 2
+plant_banner "default with --model-error none" "plant profile: realistic" "model error: none" "drives: realistic" -- --model-error none
+if grep -qF "drives: realistic" <(cd "$wd" && rm -rf pb && "$sim" --ideal --scenario stand --duration 0.05 --no-plots --out pb 2>/dev/null); then
+  bad "--ideal still has realistic drives"
+else
+  ok "--ideal: ideal drives"
+fi
+
 # ---- item 5: output folders: a fresh run folder each time, or a refused non-empty --out ---------
 run folders --scenario stand --duration 0.05 --no-plots
 first=$(readlink "$wd/wbc_sim_out/latest")
