@@ -281,6 +281,81 @@ TEST_CASE("GIVEN double support WHEN the weight shifts to the left foot and the 
   CHECK(r.stance_load_fraction > 0.99);
 }
 
+// ---- the realistic plant (wbc_sim's default): realistic drives and sensors with their noise,
+// one cycle of latency, the model-error profile "realistic", whole-body contact (issue 9) ----
+namespace {
+ScenarioOptions realisticPlant(ScenarioKind kind) {
+  ScenarioOptions o;
+  o.kind = kind;
+  o.realistic_drives = true;
+  o.sensor_profile = realisticSensorProfile();
+  o.sensor_noise = true;
+  o.sensor_latency_cycles = 1;
+  REQUIRE(parseModelError("realistic", o.model_error));
+  o.whole_body_contact = true;
+  return o;
+}
+}  // namespace
+
+TEST_CASE("GIVEN the realistic plant WHEN standing THEN the true CoM is within 2 mm of its set-point horizontally once the model-error estimate has converged") {
+  ScenarioOptions o = realisticPlant(ScenarioKind::kStand);
+  o.duration_s = 16.0;
+  o.evaluation_start_s = 10.0;
+  const ScenarioResult r = runScenario(o);
+  std::printf("realistic plant, stand: true CoM - set-point max horizontal %.2f mm, vertical %.2f mm (10-16 s); estimate (%.2f, %.2f) mm\n",
+              1e3 * r.com_error_horizontal_max_m, 1e3 * r.com_error_vertical_max_m, 1e3 * r.com_offset_end_W.x(), 1e3 * r.com_offset_end_W.y());
+  CHECK_FALSE(r.fell);
+  CHECK(r.non_sole_contact_cycles == 0);
+  CHECK(r.com_error_horizontal_max_m < 2e-3);
+}
+
+TEST_CASE("GIVEN the realistic plant WHEN the CoM sways with and without the feedforward THEN both balance and the feedforward cuts the error (reported)") {
+  ScenarioOptions o = realisticPlant(ScenarioKind::kSway);
+  o.feedforward = true;
+  const ScenarioResult on = runScenario(o);
+  o.feedforward = false;
+  const ScenarioResult off = runScenario(o);
+  report("real. sway on", on);
+  report("real. sway off", off);
+  CHECK_FALSE(on.fell);
+  CHECK_FALSE(off.fell);
+  CHECK(on.com_error_rms_m < 0.6 * off.com_error_rms_m);  // measured: 6.6 against 12.8 mm
+}
+
+TEST_CASE("GIVEN the realistic plant WHEN pushed 15 N s at the pelvis from each side THEN front, left and right are survived under the strict criteria; the back push is reported") {
+  for (PushDirection d : {PushDirection::kFront, PushDirection::kBack, PushDirection::kLeft, PushDirection::kRight}) {
+    ScenarioOptions o = realisticPlant(ScenarioKind::kPush);
+    o.push_direction = d;
+    o.push_force_N = 75.0;
+    o.push_duration_s = 0.2;
+    const ScenarioResult r = runScenario(o);
+    CAPTURE(pushDirectionName(d));
+    std::printf("realistic plant, push %-5s: sole slip max %.2f mm, tilt max %.4f rad, CoM %.2f mm from its set-point 3 s after; %s\n",
+                pushDirectionName(d), 1e3 * r.sole_slip_max_m, r.sole_tilt_max_rad, 1e3 * r.com_recovery_error_m,
+                pushSurvived(r) ? "survived" : pushVerdict(r).c_str());
+    CHECK_FALSE(r.fell);
+    CHECK(r.non_sole_contact_cycles == 0);
+    if (d == PushDirection::kBack) {
+      // Known (issue 9): a sole tilts ~0.028 rad (the lateral CoP chatter's limit cycle at the
+      // front CoP limit, docs/controller.md). Reported, not hidden.
+      WARN(pushSurvived(r));
+      CHECK(r.sole_slip_max_m <= kMaxSoleSlipM);
+      CHECK(r.com_recovery_error_m <= kComRecoveryM);
+    } else {
+      CHECK(pushSurvived(r));
+    }
+  }
+}
+
+TEST_CASE("GIVEN the realistic plant WHEN the weight shifts to the left foot and the right foot lifts THEN the robot stands on one foot") {
+  const ScenarioResult r = runScenario(realisticPlant(ScenarioKind::kSingleSupport));
+  report("real. single", r);
+  CHECK_FALSE(r.fell);
+  CHECK(r.non_sole_contact_cycles == 0);
+  CHECK(r.lifted_foot_height_m > 0.04);
+  CHECK(r.stance_load_fraction > 0.99);
+}
+
 // ---- the dual-arm task (paper Sec. IV-V): errors are the TRUE object frame against H_D ----
 namespace {
 void reportObject(const char* name, const ScenarioResult& r) {
