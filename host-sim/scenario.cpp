@@ -409,6 +409,12 @@ bool parsePushDirection(const std::string& text, PushDirection& out) {
   return false;
 }
 
+bool parseDriveModel(const std::string& text, bool& realistic) {
+  if (text != "ideal" && text != "realistic") return false;
+  realistic = text == "realistic";
+  return true;
+}
+
 bool isDualArm(ScenarioKind kind) {
   return kind == ScenarioKind::kGrasp || kind == ScenarioKind::kExpA || kind == ScenarioKind::kExpB ||
          kind == ScenarioKind::kExpC || kind == ScenarioKind::kSweep || kind == ScenarioKind::kCombined;

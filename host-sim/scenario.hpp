@@ -47,6 +47,8 @@ const char* pushDirectionName(PushDirection d);
 /// "combined" (false on anything else).
 bool parseScenario(const std::string& text, ScenarioKind& out);
 bool parsePushDirection(const std::string& text, PushDirection& out);
+/// "ideal" | "realistic" joint drives (ScenarioOptions::realistic_drives); false if neither.
+bool parseDriveModel(const std::string& text, bool& realistic);
 /// true for the scenarios with a held object.
 bool isDualArm(ScenarioKind kind);
 
@@ -233,6 +235,9 @@ std::string pushVerdict(const ScenarioResult& r);
 inline bool pushSurvived(const ScenarioResult& r) { return pushVerdict(r).empty(); }
 /// The push force's direction in W ("from the front" pushes towards -x).
 Eigen::Vector3d pushDirectionVector(PushDirection d);
+/// The push point at world height height_m vertically above link's origin, in the link's
+/// frame, for the plant's current pose (the robot standing: --push-at BODY:HEIGHT).
+Eigen::Vector3d pushOffsetAtHeight(const SimbodyPlant& plant, const std::string& link, double height_m);
 /// The plant's sensor model of the options (sensor_noise's sigmas, sensor_latency_cycles,
 /// sensor_profile, sensor_seed): the one wbc_sim and wbc_sim_bridge both use.
 void configurePlantSensors(const ScenarioOptions& o, PlantConfig& pc);

@@ -19,6 +19,11 @@ Eigen::Vector3d pushDirectionVector(PushDirection d) {
   return Eigen::Vector3d::Zero();
 }
 
+Eigen::Vector3d pushOffsetAtHeight(const SimbodyPlant& plant, const std::string& link, double height_m) {
+  const Eigen::Isometry3d X = plant.linkPose_W(link);
+  return X.linear().transpose() * Eigen::Vector3d(0.0, 0.0, height_m - X.translation().z());
+}
+
 namespace {
 
 constexpr double kSwayFadeInS = 2.0;  ///< T_e of the sway's minimum-jerk fade-in
@@ -81,10 +86,7 @@ class PushScript final : public ScenarioScript {
   void start(ScenarioContext& ctx) override {
     const ScenarioOptions& o = ctx.options;
     offset_link_ = o.push_offset_link_m;
-    if (std::isfinite(o.push_height_m)) {  // above the link origin at that height, standing (t = 0)
-      const Eigen::Isometry3d X = ctx.plant.linkPose_W(o.push_body);
-      offset_link_ = X.linear().transpose() * Eigen::Vector3d(0.0, 0.0, o.push_height_m - X.translation().z());
-    }
+    if (std::isfinite(o.push_height_m)) offset_link_ = pushOffsetAtHeight(ctx.plant, o.push_body, o.push_height_m);  // standing, t = 0
   }
   void command(ScenarioContext& ctx) override {
     const ScenarioOptions& o = ctx.options;

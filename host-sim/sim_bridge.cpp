@@ -166,10 +166,7 @@ struct SimBridge::Impl {
     if (r.plant_cycles == 0) {
       const GroundTruth g0 = plant->truth();
       for (int i = 0; i < 2; ++i) sole_xy0_[static_cast<std::size_t>(i)] = g0.sole_position_W[static_cast<std::size_t>(i)].head<2>();
-      if (std::isfinite(cfg.push_height_m)) {  // above the link origin at that height, standing (as wbc_sim)
-        const Eigen::Isometry3d X = plant->linkPose_W(cfg.push_body);
-        push_offset_link_ = X.linear().transpose() * Eigen::Vector3d(0.0, 0.0, cfg.push_height_m - X.translation().z());
-      }
+      if (std::isfinite(cfg.push_height_m)) push_offset_link_ = pushOffsetAtHeight(*plant, cfg.push_body, cfg.push_height_m);  // standing
     }
     const Eigen::Vector3d push = pushForce(static_cast<double>(t_ns) * 1e-9);
     plant->setExternalForce(cfg.push_body, push, push_offset_link_);

@@ -165,9 +165,8 @@ int main(int argc, char** argv) {
     } else if (opt == "--whole-body-contact") {
       cfg.whole_body_contact = true;
     } else if (opt == "--drives") {
-      if (std::strcmp(v, "ideal") == 0) cfg.realistic_drives = false;
-      else if (std::strcmp(v, "realistic") == 0) cfg.realistic_drives = true;
-      else return msg.set("--drives '%s': unknown drive model; one of ideal, realistic", v), false;
+      if (!wbc::sim::parseDriveModel(v, cfg.realistic_drives))
+        return msg.set("--drives '%s': unknown drive model; one of ideal, realistic", v), false;
     } else if (opt == "--sensors") {
       if (!wbc::sim::parseSensorProfile(v, cfg.sensor_profile))
         return msg.set("--sensors '%s': unknown sensor profile; one of ideal, realistic", v), false;

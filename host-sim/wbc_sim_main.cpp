@@ -182,9 +182,8 @@ Args parseArgs(int argc, char** argv) {
     else if (opt == "--scenario") a.scenario = v;
     else if (opt == "--push-direction") a.push_dir = v;
     else if (opt == "--drives") {
-      if (std::strcmp(v, "ideal") == 0) a.base.realistic_drives = false;
-      else if (std::strcmp(v, "realistic") == 0) a.base.realistic_drives = true;
-      else return msg.set("--drives '%s': unknown drive model; one of ideal, realistic", v), false;
+      if (!wbc::sim::parseDriveModel(v, a.base.realistic_drives))
+        return msg.set("--drives '%s': unknown drive model; one of ideal, realistic", v), false;
       a.drives_given = true;
     }
     else if (opt == "--out") {

@@ -2,6 +2,8 @@
 // every contact constraint, shares the weight of a symmetric stance evenly, returns the
 // least-violating wrenches (flagged) when the wrench is infeasible, and honours load ramps and
 // lifted feet.
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "balance_fixture.hpp"
@@ -165,50 +167,12 @@ TEST_CASE("GIVEN the rate penalty WHEN the CoM wrench is held THEN the first sol
   }
 }
 
-TEST_CASE("GIVEN both CoPs at their front limit WHEN the roll moment alternates THEN the penalised lateral CoPs move less per cycle, within the constraints") {
-  // The situation after a push from behind (docs/controller.md, "CoP chatter"): the pitch
-  // moment saturates both CoPs; the split of the roll moment between f_z and the lateral CoPs
-  // is then nearly free, and without the penalty it follows every change of W at once.
-  static tl::Data d;
-  const auto slots = standingSlots(d);
-  static WrenchDistribution<2> plain, rate;
-  DistributionConfig c;
-  REQUIRE(plain.configure(c));
-  c.moment_rate_weight_sole = Vector3(1.0, 0.0, 0.0);
-  REQUIRE(rate.configure(c));
-  double step_plain = 0.0, step_rate = 0.0;
-  double y_prev_plain = 0.0, y_prev_rate = 0.0;
-  for (int k = 0; k < 200; ++k) {
-    Vector6 W = Vector6::Zero();
-    W[2] = kMg;
-    W[4] = -400.0;                       // beyond the front edge: both CoPs saturate
-    W[3] = (k % 2 == 0) ? 15.0 : -15.0;  // a roll moment switching sign every cycle
-    REQUIRE(qp::hasSolution(plain.solve(slots, W)));
-    REQUIRE(qp::hasSolution(rate.solve(slots, W)));
-    for (int b = 0; b < 2; ++b) {
-      CHECK(contactViolation(plain.wrench(b), slots[static_cast<std::size_t>(b)]) < 1e-6);
-      CHECK(contactViolation(rate.wrench(b), slots[static_cast<std::size_t>(b)]) < 1e-6);
-    }
-    CHECK(std::abs(centerOfPressureSole(rate.wrench(0), slots[0].R_W_sole).x()) > 0.085);  // still at the limit
-    const double y_plain = centerOfPressureSole(plain.wrench(0), slots[0].R_W_sole).y();
-    const double y_rate = centerOfPressureSole(rate.wrench(0), slots[0].R_W_sole).y();
-    if (k > 0) {
-      step_plain += std::abs(y_plain - y_prev_plain);
-      step_rate += std::abs(y_rate - y_prev_rate);
-    }
-    y_prev_plain = y_plain;
-    y_prev_rate = y_rate;
-  }
-  MESSAGE("mean lateral CoP step per cycle: " << 1e3 * step_plain / 199 << " mm unpenalised, " << 1e3 * step_rate / 199 << " mm penalised");
-  CHECK(step_plain > 0.0);
-  CHECK(step_rate < 0.5 * step_plain);
-}
-
 namespace {
-/// The lateral CoP steps of `wd` under a roll moment switching sign every cycle, at pitch moment
-/// my (N m): the sum of |delta y| of the left CoP over 200 cycles, and the last left CoP x.
+/// Drives `wd` 200 cycles under a roll moment switching sign every cycle (15 N m) at pitch
+/// moment my (N m), every solution checked against the contact constraints: the sum of |delta y|
+/// of the left CoP and its smallest |x|.
 struct RollRun {
-  double steps_m = 0.0, cop_x_m = 0.0, residual_max = 0.0;
+  double steps_m = 0.0, min_abs_cop_x_m = 1e9;
 };
 RollRun alternateRoll(WrenchDistribution<2>& wd, const std::array<ContactSlot, 2>& slots, double my) {
   RollRun run;
@@ -223,11 +187,30 @@ RollRun alternateRoll(WrenchDistribution<2>& wd, const std::array<ContactSlot, 2
     const Vector3 cop = centerOfPressureSole(wd.wrench(0), slots[0].R_W_sole);
     if (k > 0) run.steps_m += std::abs(cop.y() - y_prev);
     y_prev = cop.y();
-    run.cop_x_m = cop.x();
+    run.min_abs_cop_x_m = std::min(run.min_abs_cop_x_m, std::abs(cop.x()));
   }
   return run;
 }
 }  // namespace
+
+TEST_CASE("GIVEN both CoPs at their front limit WHEN the roll moment alternates THEN the penalised lateral CoPs move less per cycle, within the constraints") {
+  // The situation after a push from behind (docs/controller.md, "CoP chatter"): the pitch
+  // moment saturates both CoPs; the split of the roll moment between f_z and the lateral CoPs
+  // is then nearly free, and without the penalty it follows every change of W at once.
+  static tl::Data d;
+  const auto slots = standingSlots(d);
+  static WrenchDistribution<2> plain, rate;
+  DistributionConfig c;
+  REQUIRE(plain.configure(c));
+  c.moment_rate_weight_sole = Vector3(1.0, 0.0, 0.0);
+  REQUIRE(rate.configure(c));
+  const RollRun p = alternateRoll(plain, slots, -400.0);  // beyond the front edge: both CoPs saturate
+  const RollRun r = alternateRoll(rate, slots, -400.0);
+  CHECK(r.min_abs_cop_x_m > 0.085);  // still at the limit, every cycle
+  MESSAGE("mean lateral CoP step per cycle: " << 1e3 * p.steps_m / 199 << " mm unpenalised, " << 1e3 * r.steps_m / 199 << " mm penalised");
+  CHECK(p.steps_m > 0.0);
+  CHECK(r.steps_m < 0.5 * p.steps_m);
+}
 
 TEST_CASE("GIVEN the saturation-scheduled rate penalty WHEN both CoPs sit at a fore-aft limit THEN the lateral CoP steps shrink as with the plain penalty, at either limit") {
   static tl::Data d;
@@ -243,7 +226,7 @@ TEST_CASE("GIVEN the saturation-scheduled rate penalty WHEN both CoPs sit at a f
     const RollRun p = alternateRoll(plain, slots, my);
     const RollRun s = alternateRoll(sched, slots, my);
     MESSAGE("m_y " << my << " N m: lateral CoP steps " << 1e3 * p.steps_m << " mm plain, " << 1e3 * s.steps_m << " mm scheduled");
-    CHECK(std::abs(s.cop_x_m) > 0.085);  // still at the limit
+    CHECK(s.min_abs_cop_x_m > 0.085);  // still at the limit, every cycle
     CHECK(p.steps_m > 0.0);
     CHECK(s.steps_m < 0.5 * p.steps_m);
   }

@@ -171,25 +171,30 @@ TEST_CASE("GIVEN a lateral CoM sway of +-5 cm at 0.5 Hz WHEN tracked with and wi
   CHECK(on.com_error_max_m < 0.01);
 }
 
-TEST_CASE("GIVEN a 15 N s push at the pelvis from each side WHEN standing THEN the robot recovers: the soles stay flat and in place, the CoM returns") {
+namespace {
+/// 15 N s (75 N, 0.2 s) at the pelvis from each side on the plant of `plant`, judged by the
+/// strict criteria (pushSurvived). The back push is known not to be survived (issue 9: the
+/// robot rocks onto its toes, a sole tilts 0.03-0.04 rad): reported, not hidden, with its slip
+/// and return checked; it becomes a CHECK when the controller keeps the foot flat.
+void pushFromEachSide(const ScenarioOptions& plant, const char* plant_name) {
   for (PushDirection d : {PushDirection::kFront, PushDirection::kBack, PushDirection::kLeft, PushDirection::kRight}) {
-    ScenarioOptions o;
+    ScenarioOptions o = plant;
     o.kind = ScenarioKind::kPush;
     o.push_direction = d;
     o.push_force_N = 75.0;
     o.push_duration_s = 0.2;
     const ScenarioResult r = runScenario(o);
+    CAPTURE(plant_name);
     CAPTURE(pushDirectionName(d));
     report(pushDirectionName(d), r);
-    std::printf("               sole slip max %.2f mm, sole tilt max %.4f rad, CoM %.2f mm from its set-point 3 s after; bound %.1f N s; %s\n",
-                1e3 * r.sole_slip_max_m, r.sole_tilt_max_rad, 1e3 * r.com_recovery_error_m, r.push_bound_Ns,
+    std::printf("               %s plant: sole slip max %.2f mm, sole tilt max %.4f rad, CoM %.2f mm from its set-point 3 s after; bound %.1f N s; %s\n",
+                plant_name, 1e3 * r.sole_slip_max_m, r.sole_tilt_max_rad, 1e3 * r.com_recovery_error_m, r.push_bound_Ns,
                 pushSurvived(r) ? "survived" : pushVerdict(r).c_str());
     CHECK_FALSE(r.fell);
+    CHECK(r.non_sole_contact_cycles == 0);
     CHECK(r.com_recovery_judged);
     CHECK(r.push_bound_Ns > 15.0);  // the inverted-pendulum bound: 22-37 N s for this robot and sole
     if (d == PushDirection::kBack) {
-      // Known (issue 9): the back push rocks the robot onto its toes, a sole tilts ~0.037 rad.
-      // Reported, not hidden; it becomes a CHECK when the controller keeps the foot flat.
       WARN(pushSurvived(r));
       CHECK(r.sole_slip_max_m <= kMaxSoleSlipM);
       CHECK(r.com_recovery_error_m <= kComRecoveryM);
@@ -197,6 +202,11 @@ TEST_CASE("GIVEN a 15 N s push at the pelvis from each side WHEN standing THEN t
       CHECK(pushSurvived(r));
     }
   }
+}
+}  // namespace
+
+TEST_CASE("GIVEN a 15 N s push at the pelvis from each side WHEN standing THEN the robot recovers: the soles stay flat and in place, the CoM returns") {
+  pushFromEachSide(ScenarioOptions{}, "ideal");
 }
 
 TEST_CASE("GIVEN a push the robot survives only by sliding its feet WHEN judged THEN it is not survived, and the verdict says why") {
@@ -323,28 +333,7 @@ TEST_CASE("GIVEN the realistic plant WHEN the CoM sways with and without the fee
 }
 
 TEST_CASE("GIVEN the realistic plant WHEN pushed 15 N s at the pelvis from each side THEN front, left and right are survived under the strict criteria; the back push is reported") {
-  for (PushDirection d : {PushDirection::kFront, PushDirection::kBack, PushDirection::kLeft, PushDirection::kRight}) {
-    ScenarioOptions o = realisticPlant(ScenarioKind::kPush);
-    o.push_direction = d;
-    o.push_force_N = 75.0;
-    o.push_duration_s = 0.2;
-    const ScenarioResult r = runScenario(o);
-    CAPTURE(pushDirectionName(d));
-    std::printf("realistic plant, push %-5s: sole slip max %.2f mm, tilt max %.4f rad, CoM %.2f mm from its set-point 3 s after; %s\n",
-                pushDirectionName(d), 1e3 * r.sole_slip_max_m, r.sole_tilt_max_rad, 1e3 * r.com_recovery_error_m,
-                pushSurvived(r) ? "survived" : pushVerdict(r).c_str());
-    CHECK_FALSE(r.fell);
-    CHECK(r.non_sole_contact_cycles == 0);
-    if (d == PushDirection::kBack) {
-      // Known (issue 9): a sole tilts ~0.028 rad (the lateral CoP chatter's limit cycle at the
-      // front CoP limit, docs/controller.md). Reported, not hidden.
-      WARN(pushSurvived(r));
-      CHECK(r.sole_slip_max_m <= kMaxSoleSlipM);
-      CHECK(r.com_recovery_error_m <= kComRecoveryM);
-    } else {
-      CHECK(pushSurvived(r));
-    }
-  }
+  pushFromEachSide(realisticPlant(ScenarioKind::kPush), "realistic");
 }
 
 TEST_CASE("GIVEN the realistic plant WHEN the weight shifts to the left foot and the right foot lifts THEN the robot stands on one foot") {
