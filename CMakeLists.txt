@@ -18,6 +18,8 @@ option(WBC_SANITIZE "Build everything with ASan and UBSan" OFF)
 option(WBC_BUILD_BENCHMARKS "Build the Google Benchmark harness (host only)" ON)
 # The CAN FD protocol, SocketCAN drivers and joint emulator (Linux targets; never bare metal).
 option(WBC_BUILD_DRIVERS "Build drivers/, their tests and fuzz corpus replay (Linux targets)" ON)
+# The Simbody plant, wbc_sim, the tools and their tests (host only).
+option(WBC_BUILD_SIM "Build host-sim/, tools/ and tests/host (host only)" ON)
 
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
@@ -59,9 +61,11 @@ if(WBC_BUILD_DRIVERS)
   add_subdirectory(tests/drivers)   # unit tests everywhere; the vcan-labelled ones need vcan
 endif()
 if(NOT CMAKE_CROSSCOMPILING)
-  add_subdirectory(tools)
-  add_subdirectory(host-sim)
-  add_subdirectory(tests/host)
+  if(WBC_BUILD_SIM)
+    add_subdirectory(tools)
+    add_subdirectory(host-sim)
+    add_subdirectory(tests/host)
+  endif()
   if(WBC_BUILD_DRIVERS)
     add_subdirectory(fuzz)          # corpus replay test (gcc); the libFuzzer build is fuzz/ stand-alone
   endif()

@@ -14,6 +14,7 @@ namespace {
 struct Fixture {
   tl::Model model;
   tl::Data data;
+  wbc::ComFrameMatrices<tl::kNumJoints> com;
   tl::RobotState state;
   Fixture() {
     (void)tl::buildModel(model);
@@ -103,18 +104,30 @@ void BM_Gravity(benchmark::State& st) {
 }
 BENCHMARK(BM_Gravity);
 
+// The CoM-frame kinematics the control step uses (T_c, g_c, v_c, Ad_i).
+void BM_ComFrameKinematics(benchmark::State& st) {
+  Fixture& f = fixture(st);
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(wbc::computeComFrameKinematics(f.model, f.data, tl::kEndEffectorFrames));
+    benchmark::ClobberMemory();
+  }
+  check(st, wbc::computeComFrameKinematics(f.model, f.data, tl::kEndEffectorFrames));
+}
+BENCHMARK(BM_ComFrameKinematics);
+
+// The same plus eq. (1)'s M_c and C_c as matrices (analysis; the control step never forms them).
 void BM_ComFrameTransform(benchmark::State& st) {
   Fixture& f = fixture(st);
   for (auto _ : st) {
-    benchmark::DoNotOptimize(wbc::computeComFrameDynamics(f.model, f.data, tl::kEndEffectorFrames));
+    benchmark::DoNotOptimize(wbc::computeComFrameDynamics(f.model, f.data, tl::kEndEffectorFrames, f.com));
     benchmark::ClobberMemory();
   }
-  check(st, wbc::computeComFrameDynamics(f.model, f.data, tl::kEndEffectorFrames));
+  check(st, wbc::computeComFrameDynamics(f.model, f.data, tl::kEndEffectorFrames, f.com));
 }
 BENCHMARK(BM_ComFrameTransform);
 
 // One control step's dynamics: FK, 4 frame Jacobians + Jdot, CoM + Jacobian + derivative,
-// M, C, g and the CoM-frame transform.
+// M, C, g and the CoM-frame kinematics (computeAllTerms, without M_c and C_c).
 void BM_WholeDynamicsUpdate(benchmark::State& st) {
   Fixture& f = fixture(st);
   for (auto _ : st) {

@@ -7,6 +7,8 @@
 #   install-deps   scripts/install-deps.sh (Debian packages; a no-op when all are present)
 #   host-debug     configure + build + ctest, ASan + UBSan
 #   host-release   configure + build + ctest, -O3 -DNDEBUG
+#   host-release-v3  the core and HAL tests built with -march=x86-64-v3 (AVX2, FMA): the numeric
+#                  results must hold with fused multiply-adds and 4-wide vectors too
 #   host-tsan      ThreadSanitizer build of the controller mailbox's two-thread test only (ctest -L
 #                  tsan; a producer thread posting while the consumer steps), about 2 min
 #   aarch64-linux  configure + build + ctest, the tests run under qemu-aarch64 (qemu-user)
@@ -32,6 +34,7 @@ STAGES=(
   "install-deps   bash scripts/install-deps.sh"
   "host-debug     preset_stage host-debug"
   "host-release   preset_stage host-release"
+  "host-release-v3 preset_stage host-release-v3"
   "host-tsan      preset_stage host-tsan"
   "aarch64-linux  preset_stage aarch64-linux"
   "armhf-linux    preset_stage armhf-linux"

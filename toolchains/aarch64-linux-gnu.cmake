@@ -7,6 +7,13 @@ set(WBC_TRIPLE aarch64-linux-gnu)
 set(CMAKE_C_COMPILER ${WBC_TRIPLE}-gcc)
 set(CMAKE_CXX_COMPILER ${WBC_TRIPLE}-g++)
 
+# The board's core (docs/performance.md, "Compiler flags"): Cortex-A72 (Raspberry Pi 4 class) by
+# default; -mcpu sets both the instruction set (ARMv8.0-A + CRC) and the scheduling model. Override
+# with -DWBC_TARGET_CPU=cortex-a53 (or another GCC -mcpu name) for a different board.
+set(WBC_TARGET_CPU "cortex-a72" CACHE STRING "GCC -mcpu of the aarch64 target")
+set(CMAKE_C_FLAGS_INIT "-mcpu=${WBC_TARGET_CPU}")
+set(CMAKE_CXX_FLAGS_INIT "-mcpu=${WBC_TARGET_CPU}")
+
 # Libraries, headers and packages only from the target sysroot; programs (python3, ...) from the host.
 set(CMAKE_FIND_ROOT_PATH /usr/${WBC_TRIPLE})
 set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)

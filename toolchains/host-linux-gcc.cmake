@@ -2,3 +2,12 @@
 # only pins the compilers so every preset names its toolchain explicitly.
 set(CMAKE_C_COMPILER gcc)
 set(CMAKE_CXX_COMPILER g++)
+
+# The x86-64 micro-architecture level (docs/performance.md, "Compiler flags"). Empty (the
+# default): the x86-64 baseline (SSE2), so that wbc_sim and the tools run on any x86-64 machine.
+# x86-64-v3 (AVX2, FMA, BMI2; Haswell and later): the host-release-v3 preset.
+set(WBC_HOST_MARCH "" CACHE STRING "GCC -march of the host build (empty: the x86-64 baseline)")
+if(WBC_HOST_MARCH)
+  set(CMAKE_C_FLAGS_INIT "-march=${WBC_HOST_MARCH}")
+  set(CMAKE_CXX_FLAGS_INIT "-march=${WBC_HOST_MARCH}")
+endif()

@@ -39,7 +39,8 @@ int main(int argc, char** argv) {
   for (int i = 0; i < 6; ++i) state.joint_position_rad[13 + i] = state.joint_position_rad[19 + i] = arm[i];
   state.base_position_W = wbc::Vector3(0.0, 0.0, 0.92);
 
-  const wbc::Status s = wbc::computeAllTerms(model, data, state, tl::kEndEffectorFrames);
+  static wbc::ComFrameMatrices<tl::kNumJoints> com;
+  const wbc::Status s = wbc::computeAllTerms(model, data, state, com, tl::kEndEffectorFrames);
   if (s != wbc::Status::kOk) {
     std::fprintf(stderr, "wbc_dynamics_demo: error: computeAllTerms: %s\n", wbc::describe(s));
     return 1;
@@ -52,8 +53,8 @@ int main(int argc, char** argv) {
   }
   std::printf("gravity force on the base: %.3f N (m g = %.3f N)\n", data.gravity[2], data.mass_kg * 9.81);
   std::printf("CoM-frame M top-left block (eq. 1): diag %.3f %.3f %.3f kg, off-diagonal max %.2e\n",
-              data.mass_matrix_com(0, 0), data.mass_matrix_com(1, 1), data.mass_matrix_com(2, 2),
-              data.mass_matrix_com.topRows<3>().rightCols<tl::kNumJoints + 3>().cwiseAbs().maxCoeff());
+              com.mass_matrix_com(0, 0), com.mass_matrix_com(1, 1), com.mass_matrix_com(2, 2),
+              com.mass_matrix_com.topRows<3>().rightCols<tl::kNumJoints + 3>().cwiseAbs().maxCoeff());
 
   const int n = 20000;
   const auto t0 = std::chrono::steady_clock::now();

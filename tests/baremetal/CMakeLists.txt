@@ -8,6 +8,8 @@
 #                                also checks the fault reporter and the stack-overflow guard
 #   wbc_baremetal_badlink        deliberately links the real malloc and C++ throw machinery;
 #                                only there to prove that the symbol check rejects such an ELF
+#   wbc_baremetal_dtcm_overflow  132 KiB in the 128 KiB DTCM region (not built by default): the
+#                                link must fail, as it would for a controller state that big
 #
 # Every image except wbc_baremetal_badlink runs scripts/check-baremetal-symbols.sh POST_BUILD:
 # the build fails (and the ELF is deleted) if a real allocator or exception machinery is linked.
@@ -149,3 +151,13 @@ add_test(NAME baremetal_symbol_check_rejects_heap_and_exceptions
           ${WBC_BASH} ${WBC_BM_CHECK_SCRIPT} --nm ${WBC_ARM_NM} --size ${WBC_ARM_SIZE}
           $<TARGET_FILE:wbc_baremetal_badlink>)
 set_tests_properties(baremetal_symbol_check_rejects_heap_and_exceptions PROPERTIES TIMEOUT 60)
+
+# ---- the DTCM region refuses a state past 128 KiB ---------------------------------------
+# The controller images place the Model and the controller in the DTCM region (BM_DTCM,
+# mps2_an500.ld); this image puts 132 KiB there and its link must fail with the region's name.
+wbc_baremetal_image(wbc_baremetal_dtcm_overflow dtcm_overflow.cpp NO_CHECK)
+set_target_properties(wbc_baremetal_dtcm_overflow PROPERTIES EXCLUDE_FROM_ALL ON)
+add_test(NAME baremetal_dtcm_overflow_fails_the_link
+  COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target wbc_baremetal_dtcm_overflow)
+set_tests_properties(baremetal_dtcm_overflow_fails_the_link PROPERTIES
+  PASS_REGULAR_EXPRESSION "region .DTCM. overflowed by 4096 bytes" TIMEOUT 120)

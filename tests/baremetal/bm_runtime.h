@@ -54,6 +54,12 @@ uint32_t bm_stack_high_water_bytes(void);
 /* Non-zero if the lowest stack word was overwritten (the stack may have overflowed). */
 int bm_stack_overflowed(void);
 
+/* ---- the controller's state in DTCM ------------------------------------------------ */
+/* Places a zero-initialised object in the 128 KiB DTCM region (mps2_an500.ld): the link fails
+ * if the objects so marked outgrow it. Its size so far: */
+#define BM_DTCM __attribute__((section(".bss.dtcm")))
+uint32_t bm_dtcm_used_bytes(void);
+
 /* ---- exit ---------------------------------------------------------------------------- */
 /* Prints the stack report and ends the QEMU run with this status (SYS_EXIT_EXTENDED,
  * reason ADP_Stopped_ApplicationExit, subcode = status). */

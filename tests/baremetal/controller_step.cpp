@@ -15,8 +15,11 @@
 #include <cmath>
 #include <cstdint>
 
-#include "../support/synthetic_sensors.hpp"
 #include "bm_runtime.h"
+// The Model the controller uses lives in DTCM with the controller (the link checks the size).
+#define WBC_SYNTHETIC_MODEL_STORAGE __attribute__((section(".bss.dtcm.model")))
+#include "../support/synthetic_sensors.hpp"
+#include "footprint_report.hpp"
 #include "wbc/core/control/controller_mailbox.hpp"
 
 namespace {
@@ -24,7 +27,7 @@ namespace {
 namespace robot = wbc::toro_like;
 
 // Static storage: the controller is ~140 kB, far beyond a sensible stack.
-robot::BalanceController g_controller;
+BM_DTCM robot::BalanceController g_controller;
 robot::Snapshot g_snapshot;  // the ideal sensors (the state to report)
 robot::Snapshot g_live;      // what the producer delivers in cycle g_cycle
 std::uint32_t g_cycle = 0;
@@ -61,9 +64,7 @@ int main() {
   g_snapshot = wbc::test::standingSnapshot(wbc::test::standingState());
   wbc::test::liveSnapshot(g_snapshot, g_cycle, g_live);
   if (g_controller.activate(g_live) != wbc::Status::kOk) return 2;
-  bm_puts("sizeof(BalanceController)=");
-  bm_put_u32(static_cast<uint32_t>(sizeof(robot::BalanceController)));
-  bm_puts(" bytes (static)\n");
+  wbc::test::reportFootprint();
 
   wbc::ControllerStatus status;
   for (int k = 0; k < 200; ++k) {

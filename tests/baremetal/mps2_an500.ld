@@ -16,6 +16,11 @@
  * (where QEMU ignores writes) instead of silently corrupting .data/.bss, and the painted
  * lowest stack word tells that it happened (bm_stack_overflowed()).
  *
+ * The controller's state (objects marked BM_DTCM, bm_runtime.h: the Model and the controller,
+ * which holds its Data) goes into DTCM, the top 128 KiB of SSRAM2&3: the size of a Cortex-M7
+ * part's data tightly-coupled memory (e.g. an STM32H7's 128 KB DTCM, zero wait states), so that
+ * the link fails ("region `DTCM' overflowed") the day that state outgrows it.
+ *
  * There is deliberately no heap and no `end` / `__end__` symbol: a real _sbrk cannot link.
  */
 ENTRY(Reset_Handler)
@@ -25,7 +30,8 @@ STACK_SIZE = DEFINED(__bm_stack_size) ? __bm_stack_size : 0x10000; /* 64 KiB */
 MEMORY
 {
   FLASH (rx)  : ORIGIN = 0x00000000, LENGTH = 4M
-  RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 4M
+  RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 4M - 128K
+  DTCM  (rw)  : ORIGIN = 0x203E0000, LENGTH = 128K
 }
 
 SECTIONS
@@ -85,6 +91,16 @@ SECTIONS
     . = ALIGN(8);
     __stack_top = .;
   } > RAM
+
+  /* Zero-initialised like .bss (startup.c); its input sections are named .bss.dtcm so that the
+     compiler emits them without contents, and they are taken here before .bss sees them. */
+  .dtcm (NOLOAD) : ALIGN(8)
+  {
+    __dtcm_start__ = .;
+    *(.bss.dtcm .bss.dtcm.*)
+    . = ALIGN(4);
+    __dtcm_end__ = .;
+  } > DTCM
 
   .data : ALIGN(8)
   {

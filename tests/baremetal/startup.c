@@ -7,7 +7,7 @@
  *      the FPU is on before the first floating-point instruction; DSB + ISB.
  *   2. (asm) paint the whole stack below the current SP with BM_STACK_PAINT, for the
  *      high-water mark.
- *   3. copy .data from its load address, zero .bss.
+ *   3. copy .data from its load address, zero .bss and .dtcm (the controller's state).
  *   4. run .preinit_array and .init_array (static constructors).
  *   5. bm_exit(main()).
  * Static destructors are never run: the image never returns to anything.
@@ -24,6 +24,8 @@ extern uint32_t __data_start__[];
 extern uint32_t __data_end__[];
 extern uint32_t __bss_start__[];
 extern uint32_t __bss_end__[];
+extern uint32_t __dtcm_start__[];
+extern uint32_t __dtcm_end__[];
 typedef void (*bm_init_fn)(void);
 extern bm_init_fn __preinit_array_start[];
 extern bm_init_fn __preinit_array_end[];
@@ -92,6 +94,7 @@ void bm_reset_c(void) {
   const volatile uint32_t* src = __data_load__;
   while (dst < __data_end__) *dst++ = *src++;
   for (volatile uint32_t* p = __bss_start__; p < __bss_end__; ++p) *p = 0u;
+  for (volatile uint32_t* p = __dtcm_start__; p < __dtcm_end__; ++p) *p = 0u;
 
   for (bm_init_fn* f = __preinit_array_start; f < __preinit_array_end; ++f) (*f)();
   for (bm_init_fn* f = __init_array_start; f < __init_array_end; ++f) (*f)();
@@ -100,6 +103,8 @@ void bm_reset_c(void) {
 }
 
 /* ---- stack report ------------------------------------------------------------------- */
+uint32_t bm_dtcm_used_bytes(void) { return (uint32_t)((uintptr_t)__dtcm_end__ - (uintptr_t)__dtcm_start__); }
+
 uint32_t bm_stack_size_bytes(void) {
   return (uint32_t)((uintptr_t)__stack_top - (uintptr_t)__stack_limit);
 }

@@ -15,8 +15,11 @@
 #include <cmath>
 #include <cstdint>
 
-#include "../support/synthetic_sensors.hpp"
 #include "bm_runtime.h"
+// The Model the controller uses lives in DTCM with the controller (the link checks the size).
+#define WBC_SYNTHETIC_MODEL_STORAGE __attribute__((section(".bss.dtcm.model")))
+#include "../support/synthetic_sensors.hpp"
+#include "footprint_report.hpp"
 
 #ifndef WBC_M7_BALANCE_STEP_BUDGET
 #error "WBC_M7_BALANCE_STEP_BUDGET: the recorded instruction budget of a balancing step"
@@ -36,7 +39,7 @@ volatile std::uint32_t& kSystCvr = *reinterpret_cast<volatile std::uint32_t*>(0x
 constexpr std::uint32_t kSysTickMask = 0x00FFFFFFu;  // a 24-bit down-counter
 constexpr std::uint32_t kInstructionsPerTick = 40;   // 1 ns per instruction, 25 MHz: 40 ns per tick
 
-robot::BalanceController g_controller;
+BM_DTCM robot::BalanceController g_controller;
 robot::Snapshot g_snapshot;
 robot::Snapshot g_live;
 robot::Command g_command;
@@ -174,13 +177,8 @@ int main() {
   }
   report("balance", balance, WBC_M7_BALANCE_STEP_BUDGET);
   report("dual-arm", dual_arm, WBC_M7_DUAL_ARM_STEP_BUDGET);
-  bm_puts("sizeof: Model ");
-  bm_put_u32(static_cast<std::uint32_t>(sizeof(robot::Model)));
-  bm_puts(", Data ");
-  bm_put_u32(static_cast<std::uint32_t>(sizeof(robot::Data)));
-  bm_puts(", BalanceController (with its Data) ");
-  bm_put_u32(static_cast<std::uint32_t>(sizeof(robot::BalanceController)));
-  bm_puts(", Snapshot ");
+  wbc::test::reportFootprint();
+  bm_puts("sizeof: Snapshot ");
   bm_put_u32(static_cast<std::uint32_t>(sizeof(robot::Snapshot)));
   bm_puts(", Command ");
   bm_put_u32(static_cast<std::uint32_t>(sizeof(robot::Command)));

@@ -21,7 +21,8 @@ bool sameResults(const tl::Data& a, const tl::Data& b) {
          std::memcmp(&a.frame_jacobian, &b.frame_jacobian, sizeof(a.frame_jacobian)) == 0 &&
          std::memcmp(&a.X_world_frame, &b.X_world_frame, sizeof(a.X_world_frame)) == 0 &&
          std::memcmp(&a.com_W, &b.com_W, sizeof(a.com_W)) == 0 &&
-         std::memcmp(&a.mass_matrix_com, &b.mass_matrix_com, sizeof(a.mass_matrix_com)) == 0;
+         std::memcmp(&a.com_transform_B, &b.com_transform_B, sizeof(a.com_transform_B)) == 0 &&
+         std::memcmp(&a.gravity_com, &b.gravity_com, sizeof(a.gravity_com)) == 0;
 }
 }  // namespace
 
@@ -76,5 +77,15 @@ TEST_CASE("GIVEN misuse WHEN calling the algorithms THEN clear statuses") {
   CHECK(computeFrameJacobian(toroModel(), data, -1, J, nullptr) == Status::kInvalidFrameIndex);
   CHECK(computeFrameJacobian(toroModel(), data, tl::kNumFrames, J, nullptr) == Status::kInvalidFrameIndex);
   CHECK(computeCoriolisMatrix(toroModel(), data) == Status::kKinematicsNotComputed);  // needs CRBA first
+  // M_c and C_c need the CoM-frame kinematics of the current FK: refused (and untouched) before.
+  static ComMatrices com;
+  com.mass_matrix_com.setConstant(7.0);
+  CHECK(computeComFrameMatrices(data, com) == Status::kKinematicsNotComputed);
+  REQUIRE(computeAllTerms(toroModel(), data, s, com) == Status::kOk);
+  CHECK(computeComFrameMatrices(data, com) == Status::kOk);
+  REQUIRE(forwardKinematics(toroModel(), data, s) == Status::kOk);  // a new FK invalidates T_c
+  com.mass_matrix_com.setConstant(7.0);
+  CHECK(computeComFrameMatrices(data, com) == Status::kKinematicsNotComputed);
+  CHECK(com.mass_matrix_com.isConstant(7.0));
   CHECK(std::strlen(describe(Status::kNonFiniteInput)) > 0);
 }

@@ -93,7 +93,10 @@ TEST_CASE("GIVEN a torso-yaw deviation WHEN the null-space stiffness changes THE
   CHECK(std::abs(dtau[tl::kTorsoYaw]) > 10.0);  // the null-space torque did change
   for (int i = 0; i < 4; ++i) CHECK((a.ctrl.telemetry().wrench_W[static_cast<std::size_t>(i)] - b.ctrl.telemetry().wrench_W[static_cast<std::size_t>(i)]).norm() < 1e-9);
   // Seen through [J; Z]^-T, the torque difference has no component on any task coordinate.
-  const MatrixRC<25, 25> J_ext = a.ctrl.feedforward().extendedJacobian();
+  // [J; Z] of the step: the four task frames' J_i (eq. 2) and the torso-yaw row.
+  MatrixRC<25, 25> J_ext = MatrixRC<25, 25>::Zero();
+  for (int f = 0; f < 4; ++f) J_ext.middleRows<6>(6 * f) = frameJointJacobianCom(a.ctrl.data(), f);
+  J_ext(24, tl::kTorsoYaw) = 1.0;
   const VectorN<25> forces = J_ext.transpose().fullPivLu().solve(dtau);
   CHECK(forces.head<24>().norm() < 1e-9 * dtau.norm());
   CHECK(std::abs(forces[24]) == doctest::Approx(dtau.norm()));

@@ -42,6 +42,7 @@ TEST_CASE("GIVEN random states, grasps, objects and desired object motions WHEN 
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   static tl::Data d, dp, dm;
+  static ComMatrices com;
   static Feedforward<NJ, NE> ff;
   const double dt = 1e-6;
   int checked = 0;
@@ -50,7 +51,7 @@ TEST_CASE("GIVEN random states, grasps, objects and desired object motions WHEN 
     for (int j = 0; j < NJ; ++j) s.joint_position_rad[j] += 0.2 * u(rng);
     for (int j = 0; j < NJ; ++j) s.joint_velocity_rad_s[j] = u(rng);
     for (int i = 0; i < 6; ++i) s.base_twist_W[i] = 0.5 * u(rng);
-    REQUIRE(computeAllTerms(toroModel(), d, s) == Status::kOk);
+    REQUIRE(computeAllTerms(toroModel(), d, s, com) == Status::kOk);
     evaluateAt(s, dt, dp);
     evaluateAt(s, -dt, dm);
     // A grasp: H_O somewhere between the hands (rigid at this state), a random object.
@@ -98,8 +99,8 @@ TEST_CASE("GIVEN random states, grasps, objects and desired object motions WHEN 
     f.hands.handWrenches(F_dyn, Vector6::Zero(), F_R, F_L);  // the object's row, through eq. (14)
     const Vector6 F_total = F_ff + d.frame_adjoint_com[tl::kRightHandTcp].transpose() * F_R +
                             d.frame_adjoint_com[tl::kLeftHandTcp].transpose() * F_L;
-    const VectorN<NJ> tau_total = tau_ff + d.frame_joint_jacobian_com[tl::kRightHandTcp].transpose() * F_R +
-                                  d.frame_joint_jacobian_com[tl::kLeftHandTcp].transpose() * F_L;
+    const VectorN<NJ> tau_total = tau_ff + frameJointJacobianCom(d, tl::kRightHandTcp).transpose() * F_R +
+                                  frameJointJacobianCom(d, tl::kLeftHandTcp).transpose() * F_L;
     ++checked;
 
     // ---- dense reference ----
@@ -108,14 +109,14 @@ TEST_CASE("GIVEN random states, grasps, objects and desired object motions WHEN 
     for (int e = 0; e < NE; ++e) {
       const auto fr = static_cast<std::size_t>(kFrames[e]);
       T.block(6 + 6 * e, 0, 6, 6) = d.frame_adjoint_com[fr];
-      T.block(6 + 6 * e, 6, 6, NJ) = d.frame_joint_jacobian_com[fr];
+      T.block(6 + 6 * e, 6, 6, NJ) = frameJointJacobianCom(d, kFrames[e]);
       Tdot.block(6 + 6 * e, 0, 6, 6) = d.frame_adjoint_com_dot[fr];
-      Tdot.block(6 + 6 * e, 6, 6, NJ) = d.frame_joint_jacobian_com_dot[fr];
+      Tdot.block(6 + 6 * e, 6, 6, NJ) = frameJointJacobianComDot(d, kFrames[e]);
     }
     T(N - 1, 6 + tl::kTorsoYaw) = 1.0;
     const Eigen::MatrixXd Ti = T.inverse();
     const Eigen::MatrixXd Ti_dot = -Ti * Tdot * Ti;
-    const Eigen::MatrixXd M = d.mass_matrix_com, C = d.coriolis_matrix_com;
+    const Eigen::MatrixXd M = com.mass_matrix_com, C = com.coriolis_matrix_com;
     const Eigen::MatrixXd Lambda = Ti.transpose() * M * Ti;
     const Eigen::MatrixXd mu = Ti.transpose() * (C * Ti + M * Ti_dot);
     const Eigen::MatrixXd Tt = denseTtilde(f.hands), Tti = Tt.inverse();

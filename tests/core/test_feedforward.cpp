@@ -18,6 +18,7 @@ TEST_CASE("GIVEN random states and desired motions WHEN F_ff and tau_ff are comp
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   static tl::Data d;
+  static ComMatrices com;
   static Feedforward<NJ, NE> ff;
   int checked = 0;
   for (int trial = 0; trial < 30; ++trial) {
@@ -25,7 +26,7 @@ TEST_CASE("GIVEN random states and desired motions WHEN F_ff and tau_ff are comp
     for (int j = 0; j < NJ; ++j) s.joint_position_rad[j] += 0.2 * u(rng);
     for (int j = 0; j < NJ; ++j) s.joint_velocity_rad_s[j] = u(rng);
     for (int i = 0; i < 6; ++i) s.base_twist_W[i] = 0.5 * u(rng);
-    REQUIRE(computeAllTerms(toroModel(), d, s) == Status::kOk);
+    REQUIRE(computeAllTerms(toroModel(), d, s, com) == Status::kOk);
     FeedforwardInput<NJ, NE> in;
     for (int i = 0; i < NE; ++i) in.frames[static_cast<std::size_t>(i)] = frames[i];
     in.null_joints = {tl::kTorsoYaw};
@@ -49,14 +50,14 @@ TEST_CASE("GIVEN random states and desired motions WHEN F_ff and tau_ff are comp
     for (int e = 0; e < NE; ++e) {
       const auto f = static_cast<std::size_t>(frames[e]);
       T.block(6 + 6 * e, 0, 6, 6) = d.frame_adjoint_com[f];
-      T.block(6 + 6 * e, 6, 6, NJ) = d.frame_joint_jacobian_com[f];
+      T.block(6 + 6 * e, 6, 6, NJ) = frameJointJacobianCom(d, frames[e]);
       Tdot.block(6 + 6 * e, 0, 6, 6) = d.frame_adjoint_com_dot[f];
-      Tdot.block(6 + 6 * e, 6, 6, NJ) = d.frame_joint_jacobian_com_dot[f];
+      Tdot.block(6 + 6 * e, 6, 6, NJ) = frameJointJacobianComDot(d, frames[e]);
     }
     T(N - 1, 6 + tl::kTorsoYaw) = 1.0;
     const Eigen::MatrixXd Ti = T.inverse();
     const Eigen::MatrixXd Ti_dot = -Ti * Tdot * Ti;
-    const Eigen::MatrixXd M = d.mass_matrix_com, C = d.coriolis_matrix_com;
+    const Eigen::MatrixXd M = com.mass_matrix_com, C = com.coriolis_matrix_com;
     const Eigen::MatrixXd Lambda = Ti.transpose() * M * Ti;
     const Eigen::MatrixXd mu = Ti.transpose() * (C * Ti + M * Ti_dot);
     Eigen::VectorXd V = Eigen::VectorXd::Zero(N), Vdot = Eigen::VectorXd::Zero(N);
@@ -111,20 +112,22 @@ TEST_CASE("GIVEN a null-space joint that does not complete J WHEN the feedforwar
 TEST_CASE("GIVEN random states WHEN M_c and C_c act through the T_c products THEN they match the matrices of eq. (1)") {
   std::mt19937 rng(21);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  static tl::Data full, ctrl;
+  static tl::Data d, plain;
+  static ComMatrices com;
   for (int trial = 0; trial < 20; ++trial) {
     const tl::RobotState s = randomState(rng);
-    REQUIRE(computeAllTerms(toroModel(), full, s) == Status::kOk);
-    REQUIRE(computeControlTerms(toroModel(), ctrl, s) == Status::kOk);
+    REQUIRE(computeAllTerms(toroModel(), d, s, com) == Status::kOk);
+    REQUIRE(computeAllTerms(toroModel(), plain, s) == Status::kOk);
     VectorV x;
     for (int i = 0; i < kNv; ++i) x[i] = u(rng);
-    const VectorV Mx = applyComTransformTransposed(ctrl, VectorV(ctrl.mass_matrix * applyComTransform(ctrl, x)));
+    const VectorV Mx = applyComTransformTransposed(plain, VectorV(plain.mass_matrix * applyComTransform(plain, x)));
     const VectorV Cx = applyComTransformTransposed(
-        ctrl, VectorV(ctrl.coriolis_matrix * applyComTransform(ctrl, x) + ctrl.mass_matrix * applyComTransformDot(ctrl, x)));
-    CHECK(relativeError(Mx, VectorV(full.mass_matrix_com * x)) < 1e-12);
-    CHECK(relativeError(Cx, VectorV(full.coriolis_matrix_com * x)) < 1e-12);
-    CHECK(relativeError(ctrl.frame_joint_jacobian_com[tl::kRightHandTcp], full.frame_joint_jacobian_com[tl::kRightHandTcp]) == 0.0);
-    CHECK(relativeError(ctrl.gravity_com, full.gravity_com) == 0.0);
+        plain, VectorV(plain.coriolis_matrix * applyComTransform(plain, x) + plain.mass_matrix * applyComTransformDot(plain, x)));
+    CHECK(relativeError(Mx, VectorV(com.mass_matrix_com * x)) < 1e-12);
+    CHECK(relativeError(Cx, VectorV(com.coriolis_matrix_com * x)) < 1e-12);
+    // Forming the matrices changes nothing in Data.
+    CHECK(relativeError(plain.frame_jacobian[tl::kRightHandTcp], d.frame_jacobian[tl::kRightHandTcp]) == 0.0);
+    CHECK(relativeError(plain.gravity_com, d.gravity_com) == 0.0);
   }
 }
 

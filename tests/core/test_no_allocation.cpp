@@ -41,6 +41,7 @@ TEST_CASE("GIVEN the guard is armed WHEN code allocates THEN the Eigen guard and
 
 TEST_CASE("GIVEN a built model WHEN every real-time dynamics entry point runs THEN nothing allocates") {
   static tl::Data data;
+  static ComMatrices com;
   const tl::Model& model = toroModel();
   std::mt19937 rng(21);
   const tl::RobotState s = randomState(rng);
@@ -51,7 +52,7 @@ TEST_CASE("GIVEN a built model WHEN every real-time dynamics entry point runs TH
   bad.joint_velocity_rad_s[4] = NAN;
   // Statuses are recorded inside the guarded region and checked after it, so that the test
   // framework's own bookkeeping cannot be counted.
-  constexpr int kCalls = 12;
+  constexpr int kCalls = 13;
   Status got[kCalls];
   const AllocationCounts c = countDuring([&] {
     for (int i = 0; i < 10; ++i) {
@@ -65,7 +66,8 @@ TEST_CASE("GIVEN a built model WHEN every real-time dynamics entry point runs TH
       got[n++] = computeMassMatrix(model, data);
       got[n++] = computeCoriolisMatrix(model, data);
       got[n++] = computeGravity(model, data);
-      got[n++] = computeComFrameDynamics(model, data, tl::kEndEffectorFrames);
+      got[n++] = computeComFrameDynamics(model, data, tl::kEndEffectorFrames, com);
+      got[n++] = computeAllTerms(model, data, s, com, tl::kEndEffectorFrames);
       got[n++] = computeAllTerms(model, data, bad) == Status::kNonFiniteInput ? Status::kOk : Status::kSingular;
       got[n++] = validateState(integrateConfiguration(s, s.velocity(), 1e-3));
     }

@@ -13,6 +13,7 @@ namespace tl = wbc::toro_like;
 constexpr int kNv = 6 + tl::kNumJoints;
 using VectorV = VectorN<kNv>;
 using MatrixVV = MatrixRC<kNv, kNv>;
+using ComMatrices = ComFrameMatrices<tl::kNumJoints>;
 
 /// The TORO-like Model built from the generated header, once per process.
 inline const tl::Model& toroModel() {
@@ -45,12 +46,21 @@ inline tl::RobotState randomState(std::mt19937& rng, double joint_speed = 2.0, d
   return s;
 }
 
+/// The state moved by dt along its own velocity (same velocity).
+inline tl::RobotState movedAlongVelocity(const tl::RobotState& s, double dt) {
+  tl::RobotState at = integrateConfiguration(s, s.velocity(), dt);
+  at.setVelocity(s.velocity());
+  return at;
+}
+
 /// Runs computeAllTerms on a copy of the state moved by dt along its own velocity.
 inline void evaluateAt(const tl::RobotState& s, double dt, tl::Data& out) {
-  const tl::RobotState moved = integrateConfiguration(s, s.velocity(), dt);
-  tl::RobotState at = moved;
-  at.setVelocity(s.velocity());
-  (void)computeAllTerms(toroModel(), out, at);
+  (void)computeAllTerms(toroModel(), out, movedAlongVelocity(s, dt));
+}
+
+/// The same, with eq. (1)'s M_c and C_c.
+inline void evaluateAt(const tl::RobotState& s, double dt, tl::Data& out, ComMatrices& com) {
+  (void)computeAllTerms(toroModel(), out, movedAlongVelocity(s, dt), com);
 }
 
 /// Relative error ||a - b|| / max(1, ||b||) (Frobenius).

@@ -9,9 +9,14 @@ namespace wbc::test {
 
 namespace tl = wbc::toro_like;
 
+/// Where the Model is stored: the bare-metal images define it to place it in their DTCM region.
+#ifndef WBC_SYNTHETIC_MODEL_STORAGE
+#define WBC_SYNTHETIC_MODEL_STORAGE
+#endif
+
 /// The TORO-like Model from the generated header, built once.
 inline const tl::Model& syntheticModel() {
-  static tl::Model model;
+  WBC_SYNTHETIC_MODEL_STORAGE static tl::Model model;
   static bool built = false;
   if (!built) {
     (void)tl::buildModel(model);

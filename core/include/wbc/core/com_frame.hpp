@@ -43,9 +43,10 @@ void multiplyComTransformTransposedLeft(Mat& X, const Matrix3& R, const MatrixRC
 
 }  // namespace detail
 
-/// The CoM-frame transform T_c and its derivative, g_c, v_c, and eq. (2)'s Ad_i, J_i and their
-/// derivatives for `frames`; everything of computeComFrameDynamics except the matrices M_c
-/// and C_c (the controller needs only their products, see applyComTransform*).
+/// The CoM-frame transform T_c and its derivative, g_c, v_c, and eq. (2)'s Ad_i and its
+/// derivative for `frames` (J_i: frameJointJacobianCom). Everything of computeComFrameDynamics
+/// except the matrices M_c and C_c (the controller needs only their products, see
+/// applyComTransform*).
 template <int NJ, int NF>
 Status computeComFrameKinematics(const Model<NJ, NF>& model, Data<NJ, NF>& data, FrameMask frames) {
   (void)model;
@@ -78,20 +79,27 @@ Status computeComFrameKinematics(const Model<NJ, NF>& model, Data<NJ, NF>& data,
     Matrix6& Ad_dot = data.frame_adjoint_com_dot[fi];
     Ad_dot.setZero();
     Ad_dot.template topRightCorner<3, 3>() = -skew(data.frame_twist_W[fi].template head<3>() - data.com_velocity_W);
-    auto& Ji = data.frame_joint_jacobian_com[fi];
-    Ji = data.frame_jacobian[fi].template rightCols<NJ>();
-    Ji.template topRows<3>() -= data.com_jacobian.template rightCols<NJ>();
-    auto& Ji_dot = data.frame_joint_jacobian_com_dot[fi];
-    Ji_dot = data.frame_jacobian_dot[fi].template rightCols<NJ>();
-    Ji_dot.template topRows<3>() -= data.com_jacobian_dot.template rightCols<NJ>();
   }
+  data.com_frame_valid = true;
   return Status::kOk;
 }
 
+/// Eq. (1)'s M_c and C_c as matrices, for analysis and tests (the control step never forms
+/// them). Not part of Data: 2 (6+NJ)^2 doubles the controller's state does without.
+template <int NJ>
+struct ComFrameMatrices {
+  static constexpr int kNv = 6 + NJ;
+  MatrixRC<kNv, kNv> mass_matrix_com = MatrixRC<kNv, kNv>::Zero();      ///< eq. (1) M
+  MatrixRC<kNv, kNv> coriolis_matrix_com = MatrixRC<kNv, kNv>::Zero();  ///< eq. (1) C
+};
+
+/// M_c = T_c^T M T_c and C_c = T_c^T C T_c + T_c^T M dT_c/dt from data's M, C and T_c (after
+/// computeMassMatrix, computeCoriolisMatrix and computeComFrameKinematics of the same state;
+/// kKinematicsNotComputed, out untouched, otherwise).
 template <int NJ, int NF>
-Status computeComFrameDynamics(const Model<NJ, NF>& model, Data<NJ, NF>& data, FrameMask frames) {
-  const Status s = computeComFrameKinematics(model, data, frames);
-  if (s != Status::kOk) return s;
+Status computeComFrameMatrices(const Data<NJ, NF>& data, ComFrameMatrices<NJ>& out) {
+  if (!data.kinematics_valid || !data.composite_inertia_valid || !data.com_frame_valid)
+    return Status::kKinematicsNotComputed;
   const Matrix6& A = data.com_transform_A;
   const Matrix3 R = A.template topRightCorner<3, 3>();
   const Matrix3 R_dot = data.com_transform_A_dot.template topRightCorner<3, 3>();
@@ -104,7 +112,7 @@ Status computeComFrameDynamics(const Model<NJ, NF>& model, Data<NJ, NF>& data, F
   // with w the angular and l the linear base rows: one rank-3 update instead of two passes.
   const double m = data.mass_kg;
   const auto& M = data.mass_matrix;
-  auto& Mc = data.mass_matrix_com;
+  auto& Mc = out.mass_matrix_com;
   Matrix6 Mbb_A = M.template topLeftCorner<6, 6>() * A;
   Mc.template topLeftCorner<6, 6>().noalias() = A.transpose() * Mbb_A;
   Mc.template topLeftCorner<3, 3>() = m * Matrix3::Identity();
@@ -126,7 +134,7 @@ Status computeComFrameDynamics(const Model<NJ, NF>& model, Data<NJ, NF>& data, F
 
   // Only column operations (they vectorise on column-major storage).
   // C_c = T^T (C T + M dT/dt), with dT/dt = [[A_dot, B_dot], [0, 0]]: M dT = [0, M_:3 R_dot, -M_:3 J_dot].
-  auto& Cc = data.coriolis_matrix_com;
+  auto& Cc = out.coriolis_matrix_com;
   Cc = data.coriolis_matrix;
   detail::multiplyComTransformRight<NJ>(Cc, R, J);
   const auto m0 = data.mass_matrix.col(0), m1 = data.mass_matrix.col(1), m2 = data.mass_matrix.col(2);
@@ -135,6 +143,31 @@ Status computeComFrameDynamics(const Model<NJ, NF>& model, Data<NJ, NF>& data, F
   detail::multiplyComTransformTransposedLeft<NJ>(Cc, R, J_t);
 
   return Status::kOk;
+}
+
+/// computeComFrameKinematics, then computeComFrameMatrices into `out`.
+template <int NJ, int NF>
+Status computeComFrameDynamics(const Model<NJ, NF>& model, Data<NJ, NF>& data, FrameMask frames,
+                               ComFrameMatrices<NJ>& out) {
+  const Status s = computeComFrameKinematics(model, data, frames);
+  return s == Status::kOk ? computeComFrameMatrices(data, out) : s;
+}
+
+/// Eq. (2)'s J_i of frame f (6 x NJ): the joint columns of its Jacobian, the CoM Jacobian's
+/// subtracted from the linear rows (after computeFrameJacobians for f and computeCenterOfMass).
+template <int NJ, int NF>
+MatrixRC<6, NJ> frameJointJacobianCom(const Data<NJ, NF>& data, int f) {
+  MatrixRC<6, NJ> J = data.frame_jacobian[static_cast<std::size_t>(f)].template rightCols<NJ>();
+  J.template topRows<3>() -= data.com_jacobian.template rightCols<NJ>();
+  return J;
+}
+
+/// d/dt J_i of frame f, formed like frameJointJacobianCom from the derivatives.
+template <int NJ, int NF>
+MatrixRC<6, NJ> frameJointJacobianComDot(const Data<NJ, NF>& data, int f) {
+  MatrixRC<6, NJ> J = data.frame_jacobian_dot[static_cast<std::size_t>(f)].template rightCols<NJ>();
+  J.template topRows<3>() -= data.com_jacobian_dot.template rightCols<NJ>();
+  return J;
 }
 
 /// T x with T = [[A, B], [0, I]] (the CoM-frame transform, (v_b, qdot) = T (v_c, qdot)).

@@ -64,14 +64,16 @@ struct Data {
   Matrix6 com_transform_A_dot = Matrix6::Zero();
   MatrixRC<6, NJ> com_transform_B = MatrixRC<6, NJ>::Zero();
   MatrixRC<6, NJ> com_transform_B_dot = MatrixRC<6, NJ>::Zero();
-  MatrixRC<kNv, kNv> mass_matrix_com = MatrixRC<kNv, kNv>::Zero();      ///< eq. (1) M
-  MatrixRC<kNv, kNv> coriolis_matrix_com = MatrixRC<kNv, kNv>::Zero();  ///< eq. (1) C
+  /// set by computeComFrameKinematics, cleared by forwardKinematics. eq. (1)'s M_c and C_c are
+  /// not held here (the control step needs only their products): ComFrameMatrices, com_frame.hpp.
+  bool com_frame_valid = false;
   VectorN<kNv> gravity_com = VectorN<kNv>::Zero();                      ///< eq. (1) g = (-m g0, 0)
   Vector6 com_twist_W = Vector6::Zero();  ///< v_c = (xdot_c, w_c), w_c = base angular velocity
   std::array<Matrix6, NF> frame_adjoint_com{};       ///< eq. (2) Ad_i
   std::array<Matrix6, NF> frame_adjoint_com_dot{};   ///< d/dt Ad_i
-  std::array<MatrixRC<6, NJ>, NF> frame_joint_jacobian_com{};      ///< eq. (2) J_i
-  std::array<MatrixRC<6, NJ>, NF> frame_joint_jacobian_com_dot{};  ///< d/dt J_i
+  // eq. (2)'s J_i (and d/dt J_i) are the joint columns of frame_jacobian (_dot) less the CoM
+  // Jacobian's on the linear rows: frameJointJacobianCom (com_frame.hpp) forms them, the
+  // controller uses them as products, so they are not stored twice.
 };
 
 /// Bit mask selecting operational frames (bit f = frame f).

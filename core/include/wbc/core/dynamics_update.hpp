@@ -13,12 +13,12 @@
 
 namespace wbc {
 
-namespace detail {
-/// The shared pipeline of computeAllTerms and computeControlTerms; with_com_matrices selects
-/// computeComFrameDynamics (M_c, C_c formed) or computeComFrameKinematics (not formed).
+/// FK, the Jacobians of `frames`, CoM, M, C, g and the CoM-frame kinematics (T_c, g_c, v_c,
+/// Ad_i): everything the control step reads. eq. (1)'s M_c and C_c are not formed (the
+/// controller needs only their products, applyComTransform*): the overload below adds them.
 template <int NJ, int NF>
-Status computeTerms(const Model<NJ, NF>& model, Data<NJ, NF>& data, const RobotState<NJ>& state, FrameMask frames,
-                    bool with_com_matrices) {
+Status computeAllTerms(const Model<NJ, NF>& model, Data<NJ, NF>& data, const RobotState<NJ>& state,
+                       FrameMask frames = allFrames<NF>()) {
   if (!model.initialized) return Status::kModelNotInitialized;
   const Status valid = validateState(state);
   if (valid != Status::kOk) return valid;  // before touching data
@@ -28,25 +28,16 @@ Status computeTerms(const Model<NJ, NF>& model, Data<NJ, NF>& data, const RobotS
   if (s == Status::kOk) s = computeMassMatrix(model, data);
   if (s == Status::kOk) s = computeCoriolisMatrix(model, data);
   if (s == Status::kOk) s = computeGravity(model, data);
-  if (s == Status::kOk)
-    s = with_com_matrices ? computeComFrameDynamics(model, data, frames) : computeComFrameKinematics(model, data, frames);
+  if (s == Status::kOk) s = computeComFrameKinematics(model, data, frames);
   return s;
 }
-}  // namespace detail
 
+/// computeAllTerms, then eq. (1)'s M_c and C_c into `com_matrices` (untouched on an error).
 template <int NJ, int NF>
 Status computeAllTerms(const Model<NJ, NF>& model, Data<NJ, NF>& data, const RobotState<NJ>& state,
-                       FrameMask frames = allFrames<NF>()) {
-  return detail::computeTerms(model, data, state, frames, true);
-}
-
-/// The controller's update: computeAllTerms without the matrices M_c and C_c of eq. (1), which
-/// the controller needs only as products (M_c x = T^T M T x, C_c x = T^T (C T + M dT/dt) x, see
-/// applyComTransform*). data.mass_matrix_com and data.coriolis_matrix_com are not updated.
-template <int NJ, int NF>
-Status computeControlTerms(const Model<NJ, NF>& model, Data<NJ, NF>& data, const RobotState<NJ>& state,
-                           FrameMask frames = allFrames<NF>()) {
-  return detail::computeTerms(model, data, state, frames, false);
+                       ComFrameMatrices<NJ>& com_matrices, FrameMask frames = allFrames<NF>()) {
+  const Status s = computeAllTerms(model, data, state, frames);
+  return s == Status::kOk ? computeComFrameMatrices(data, com_matrices) : s;
 }
 
 }  // namespace wbc

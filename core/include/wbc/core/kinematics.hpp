@@ -36,6 +36,7 @@ Status forwardKinematics(const Model<NJ, NF>& model, Data<NJ, NF>& data, const R
     return valid;
   }
   data.composite_inertia_valid = false;
+  data.com_frame_valid = false;
   Pose& X0 = data.X_world_body[0];
   X0.rotation = state.base_orientation_W.normalized().toRotationMatrix();
   X0.translation = state.base_position_W;

@@ -17,6 +17,18 @@ class SmallLu {
   /// relative_tolerance times the largest entry of A, or A holds a NaN/Inf.
   bool factor(const MatrixRC<N, N>& A, double relative_tolerance = 1e-10) {
     lu_ = A;
+    return factorInPlace(relative_tolerance);
+  }
+
+  /// The storage factorInPlace() factors: write A into it, then call factorInPlace() (no copy
+  /// of A is kept). Invalidates the last factorisation.
+  MatrixRC<N, N>& input() {
+    valid_ = false;
+    return lu_;
+  }
+
+  /// factor() of the matrix written through input().
+  bool factorInPlace(double relative_tolerance = 1e-10) {
     const double scale = lu_.cwiseAbs().maxCoeff();
     valid_ = std::isfinite(scale) && scale > 0.0;
     if (!valid_) return false;

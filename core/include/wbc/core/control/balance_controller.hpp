@@ -27,6 +27,7 @@
 /// thread applies at the cycle start, before step().
 #include <array>
 #include <cmath>
+#include <cstddef>
 
 #include "wbc/core/control/balance_config.hpp"
 #include "wbc/core/control/balance_telemetry.hpp"
@@ -97,7 +98,7 @@ class BalanceController {
     Cycle& c = cyc_;
     Status s = estimator_.update(*model_, config_, balancingMask(), first, config_.control_period_s, c.state, c.info);
     if (s != Status::kOk) return s;
-    s = computeControlTerms(*model_, data_, c.state, taskFrames());
+    s = computeAllTerms(*model_, data_, c.state, taskFrames());
     if (s != Status::kOk) return s;
     const Matrix3 R = c.state.base_orientation_W.toRotationMatrix();
     hip_desired_ = Quaternion(Eigen::AngleAxisd(std::atan2(R(1, 0), R(0, 0)), Vector3::UnitZ()));
@@ -292,6 +293,20 @@ class BalanceController {
   EndEffectorRole role(int ee) const { return role_[static_cast<std::size_t>(ee)]; }
   const Feedforward<NJ, NE>& feedforward() const { return feedforward_; }
 
+  /// The bytes of the controller's state, by part (docs/baremetal.md, "Memory"); `rest` is
+  /// everything else (references, ramps, gains, counters, padding).
+  struct Footprint {
+    std::size_t total, data, qp, feedforward, dual_arm, estimator, cycle, config, held_snapshot, telemetry, rest;
+  };
+  static constexpr Footprint footprint() {
+    Footprint f{sizeof(BalanceController), sizeof(data_), sizeof(distribution_), sizeof(feedforward_),
+                sizeof(dual_arm_), sizeof(estimator_) + sizeof(com_offset_), sizeof(cyc_), sizeof(config_),
+                sizeof(last_good_), sizeof(telemetry_), 0};
+    f.rest = f.total - (f.data + f.qp + f.feedforward + f.dual_arm + f.estimator + f.cycle + f.config +
+                        f.held_snapshot + f.telemetry);
+    return f;
+  }
+
  private:
   /// The per-step working set of the pipeline (one instance, reused: no stack growth).
   struct Cycle {
@@ -348,7 +363,7 @@ class BalanceController {
   bool estimate(const Snapshot& x) {
     Cycle& c = cyc_;
     Status s = estimator_.update(*model_, config_, balancingMask(), x, config_.control_period_s, c.state, c.info);
-    if (s == Status::kOk) s = computeControlTerms(*model_, data_, c.state, taskFrames());
+    if (s == Status::kOk) s = computeAllTerms(*model_, data_, c.state, taskFrames());
     if (s != Status::kOk) {
       safe_mode_ = true;
       return false;
@@ -559,8 +574,14 @@ class BalanceController {
   VectorN<NJ> mapTorques() const {
     const Cycle& c = cyc_;
     VectorN<NJ> tau = c.tau_ff;
-    for (int i = 0; i < NE; ++i)
-      tau.noalias() -= data_.frame_joint_jacobian_com[frameOf(i)].transpose() * c.F[static_cast<std::size_t>(i)];
+    // sum_i J_i^T F_i with J_i = J_f,q - (J_com,q; 0) (eq. 2): the CoM part once, on the summed forces
+    Vector3 force_sum = Vector3::Zero();
+    for (int i = 0; i < NE; ++i) {
+      const Vector6& F = c.F[static_cast<std::size_t>(i)];
+      tau.noalias() -= data_.frame_jacobian[frameOf(i)].template rightCols<NJ>().transpose() * F;
+      force_sum += F.template head<3>();
+    }
+    tau.noalias() += data_.com_jacobian.template rightCols<NJ>().transpose() * force_sum;
     for (int k = 0; k < kNz; ++k) {
       const int j = config_.null_space_joints[static_cast<std::size_t>(k)];
       tau[j] -= gains_now_.null_space_stiffness_Nm_rad * (c.state.joint_position_rad[j] - null_desired_[k]) +

@@ -77,7 +77,7 @@ class DualArm {
   using DataT = Data<NJ, NF>;
 
   struct Input {
-    const DataT* data = nullptr;   ///< after computeControlTerms (hand frames computed)
+    const DataT* data = nullptr;   ///< after computeAllTerms (hand frames computed)
     FrameReference com;            ///< estimated CoM frame (x_c, R_hip; xdot_c, w_b)
     FrameReference com_desired;    ///< desired CoM frame with twist and acceleration
     double dt_s = 1e-3;

@@ -48,19 +48,22 @@ class Feedforward {
   static constexpr int kNz = NJ - 6 * NE;
   static_assert(kNz >= 1, "Feedforward: needs a null-space coordinate");
 
-  /// Stage "transforms" of the control step: builds and factors J_ext = [J; Z] for the task
-  /// frames of `in` (the LU serves both solves of evaluate()). kSingular if a pivot vanishes.
+  /// Stage "transforms" of the control step: builds J_ext = [J; Z] for the task frames of `in`
+  /// (the J_i of eq. 2, written straight into the LU's storage) and factors it; the LU serves
+  /// both solves of evaluate(). kSingular if a pivot vanishes.
   template <int NF>
   Status factor(const Data<NJ, NF>& data, const FeedforwardInput<NJ, NE>& in) {
+    MatrixRC<NJ, NJ>& J_ext = lu_.input();
     for (int i = 0; i < NE; ++i) {
       const auto f = static_cast<std::size_t>(in.frames[static_cast<std::size_t>(i)]);
-      J_ext_.template middleRows<6>(6 * i) = data.frame_joint_jacobian_com[f];
+      J_ext.template middleRows<6>(6 * i) = data.frame_jacobian[f].template rightCols<NJ>();
+      J_ext.template middleRows<3>(6 * i) -= data.com_jacobian.template rightCols<NJ>();
     }
     for (int k = 0; k < kNz; ++k) {
-      J_ext_.row(6 * NE + k).setZero();
-      J_ext_(6 * NE + k, in.null_joints[static_cast<std::size_t>(k)]) = 1.0;
+      J_ext.row(6 * NE + k).setZero();
+      J_ext(6 * NE + k, in.null_joints[static_cast<std::size_t>(k)]) = 1.0;
     }
-    return lu_.factor(J_ext_, 1e-10) ? Status::kOk : Status::kSingular;
+    return lu_.factorInPlace(1e-10) ? Status::kOk : Status::kSingular;
   }
 
   /// F_ff and tau_ff for the desired motion of `in`, after a successful factor() of the same
@@ -81,12 +84,15 @@ class Feedforward {
     qdot_d_ = lu_.solve(rhs);
     const VectorN<NJ>& qdot_d = qdot_d_;
     rhs.setZero();
+    // d/dt J_i qdot^d = Jdot_f,q qdot^d - (Jdot_com,q qdot^d; 0) (frameJointJacobianComDot)
+    const Vector3 com_jdot_qdot = data.com_jacobian_dot.template rightCols<NJ>() * qdot_d;
     for (int i = 0; i < NE; ++i) {
       const auto f = static_cast<std::size_t>(in.frames[static_cast<std::size_t>(i)]);
       rhs.template segment<6>(6 * i) = in.acceleration_W[static_cast<std::size_t>(i)] -
                                        data.frame_adjoint_com[f] * in.com_acceleration_W -
                                        data.frame_adjoint_com_dot[f] * in.com_twist_W -
-                                       data.frame_joint_jacobian_com_dot[f] * qdot_d;
+                                       data.frame_jacobian_dot[f].template rightCols<NJ>() * qdot_d;
+      rhs.template segment<3>(6 * i) += com_jdot_qdot;
     }
     const VectorN<NJ> qddot_d = lu_.solve(rhs);
     VectorN<6 + NJ> u, a;
@@ -105,8 +111,7 @@ class Feedforward {
     return Status::kOk;
   }
 
-  /// factor() and evaluate() in one. Needs computeControlTerms or computeAllTerms (with the
-  /// task frames). On kSingular, F_ff = 0 and tau_ff = 0.
+  /// factor() and evaluate() in one. Needs computeAllTerms (with the task frames). On kSingular, F_ff = 0 and tau_ff = 0.
   template <int NF>
   Status compute(const Data<NJ, NF>& data, const FeedforwardInput<NJ, NE>& in, Vector6& F_ff, VectorN<NJ>& tau_ff) {
     (void)factor(data, in);
@@ -118,12 +123,9 @@ class Feedforward {
   const VectorN<NJ>& desiredJointVelocity() const { return qdot_d_; }
   /// How far [J; Z] was from singular at the last compute (SmallLu::minPivotRatio).
   double pivotRatio() const { return lu_.minPivotRatio(); }
-  /// The last J_ext = [J; Z] (for the tests and the null-space checks).
-  const MatrixRC<NJ, NJ>& extendedJacobian() const { return J_ext_; }
 
  private:
-  MatrixRC<NJ, NJ> J_ext_ = MatrixRC<NJ, NJ>::Zero();
-  SmallLu<NJ> lu_{};
+  SmallLu<NJ> lu_{};  ///< holds J_ext = [J; Z] until factored, then its LU
   VectorN<NJ> qdot_d_ = VectorN<NJ>::Zero();
 };
 
