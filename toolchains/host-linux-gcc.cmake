@@ -7,7 +7,10 @@ set(CMAKE_CXX_COMPILER g++)
 # default): the x86-64 baseline (SSE2), so that wbc_sim and the tools run on any x86-64 machine.
 # x86-64-v3 (AVX2, FMA, BMI2; Haswell and later): the host-release-v3 preset.
 set(WBC_HOST_MARCH "" CACHE STRING "GCC -march of the host build (empty: the x86-64 baseline)")
+# With AVX, GCC 12 reports Eigen's 4-wide loads of 3-vectors (a branch for dynamic-size blocks that
+# fixed sizes never take) as "partly outside array bounds" (GCC PR 106247, Eigen issue 2506): that
+# one warning stays a warning there instead of an error.
 if(WBC_HOST_MARCH)
   set(CMAKE_C_FLAGS_INIT "-march=${WBC_HOST_MARCH}")
-  set(CMAKE_CXX_FLAGS_INIT "-march=${WBC_HOST_MARCH}")
+  set(CMAKE_CXX_FLAGS_INIT "-march=${WBC_HOST_MARCH} -Wno-error=array-bounds")
 endif()

@@ -148,7 +148,7 @@ void checkXmlNumbers(const std::string& xml, const std::string& source) {
 // Physical validity of the mass properties urdfdom kept: mass positive and finite, inertia
 // finite, symmetric positive definite and satisfying the triangle inequality of its principal
 // moments; a moving link (child of a non-fixed joint) and the root must have them.
-void checkMassProperties(const urdf::ModelInterface& model, const std::string& source) {
+void checkMassProperties(const urdf::ModelInterface& model, const std::string& source, InertiaPolicy policy) {
   for (const auto& [name, link] : model.links_) {
     const std::string element = "link " + quoted(name.c_str());
     const bool moving = !link->parent_joint || link->parent_joint->type != urdf::Joint::FIXED;
@@ -172,7 +172,9 @@ void checkMassProperties(const urdf::ModelInterface& model, const std::string& s
     if (!(e.minCoeff() > 0.0))
       throw UrdfLoadError(source + ": " + element + ": invalid mass or inertia: inertia not positive definite (" + moments + ")");
     const double tol = 1e-12 * e.maxCoeff();
-    if (!(e[0] + e[1] >= e[2] - tol && e[1] + e[2] >= e[0] - tol && e[0] + e[2] >= e[1] - tol))
+    // InertiaPolicy::kNearestValid: buildModel replaces such an inertia (and reports it).
+    if (!(e[0] + e[1] >= e[2] - tol && e[1] + e[2] >= e[0] - tol && e[0] + e[2] >= e[1] - tol) &&
+        policy != InertiaPolicy::kNearestValid)
       throw UrdfLoadError(source + ": " + element + ": invalid mass or inertia: inertia violates the triangle inequality (" + moments + ")");
   }
 }
@@ -189,7 +191,7 @@ UrdfView UrdfRecords::view() const {
   return v;
 }
 
-UrdfRecords readUrdfString(const std::string& xml, const std::string& source) {
+UrdfRecords readUrdfString(const std::string& xml, const std::string& source, InertiaPolicy policy) {
   CapturingOutput capture;
   console_bridge::useOutputHandler(&capture);
   urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
@@ -199,7 +201,7 @@ UrdfRecords readUrdfString(const std::string& xml, const std::string& source) {
                         (capture.messages().empty() ? std::string("no details") : capture.messages()));
   }
   checkXmlNumbers(xml, source);
-  checkMassProperties(*model, source);
+  checkMassProperties(*model, source, policy);
   UrdfRecords r;
   r.model_ = model;
   r.source_ = source;
@@ -250,12 +252,12 @@ UrdfRecords readUrdfString(const std::string& xml, const std::string& source) {
   return r;
 }
 
-UrdfRecords readUrdfFile(const std::string& path) {
+UrdfRecords readUrdfFile(const std::string& path, InertiaPolicy policy) {
   std::ifstream in(path);
   if (!in) throw UrdfLoadError(path + ": cannot open file");
   std::stringstream text;
   text << in.rdbuf();
-  return readUrdfString(text.str(), path);
+  return readUrdfString(text.str(), path, policy);
 }
 
 std::string formatBuildError(const std::string& source, const ModelBuildResult& result) {
@@ -264,6 +266,13 @@ std::string formatBuildError(const std::string& source, const ModelBuildResult& 
     msg += " (URDF has " + std::to_string(result.found) + ", the robot description expects " +
            std::to_string(result.expected) + ")";
   return msg;
+}
+
+std::string formatRepairNote(const std::string& source, const ModelBuildResult& result) {
+  if (result.repaired_inertias <= 0) return "";
+  return source + ": note: replaced " + std::to_string(result.repaired_inertias) +
+         " inertia(s) that break the triangle inequality by the nearest valid one (InertiaPolicy::kNearestValid), "
+         "the first " + result.element;
 }
 
 }  // namespace wbc::tools

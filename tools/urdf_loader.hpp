@@ -1,6 +1,7 @@
 #pragma once
 /// Host-side model loading with urdfdom: URDF file -> wbc::UrdfLinkRecord/UrdfJointRecord ->
 /// wbc::buildModel(). Host only (allocates, throws). Board builds use the generated header.
+#include <cstdio>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -28,27 +29,36 @@ class UrdfRecords {
   const std::string& source() const { return source_; }
 
  private:
-  friend UrdfRecords readUrdfString(const std::string& xml, const std::string& source);
+  friend UrdfRecords readUrdfString(const std::string& xml, const std::string& source, InertiaPolicy policy);
   std::shared_ptr<urdf::ModelInterface> model_;
   std::string source_;
   std::vector<UrdfLinkRecord> links_;
   std::vector<UrdfJointRecord> joints_;
 };
 
-/// Parses URDF text with urdfdom. `source` is used in error messages (e.g. the file name).
-UrdfRecords readUrdfString(const std::string& xml, const std::string& source = "<string>");
+/// Parses URDF text with urdfdom. `source` is used in error messages (e.g. the file name). With
+/// InertiaPolicy::kNearestValid an inertia that only breaks the triangle inequality is let
+/// through (buildModel with the same policy repairs it).
+UrdfRecords readUrdfString(const std::string& xml, const std::string& source = "<string>",
+                           InertiaPolicy policy = InertiaPolicy::kReject);
 /// Reads and parses a URDF file.
-UrdfRecords readUrdfFile(const std::string& path);
+UrdfRecords readUrdfFile(const std::string& path, InertiaPolicy policy = InertiaPolicy::kReject);
 
 /// "file: joint 'x': <reason>" for a failed build.
 std::string formatBuildError(const std::string& source, const ModelBuildResult& result);
 
-/// Loads a URDF file into `model`; throws UrdfLoadError naming the element at fault.
+/// "file: repaired N inertias (InertiaPolicy::kNearestValid), the first link 'x'", or "" if none.
+std::string formatRepairNote(const std::string& source, const ModelBuildResult& result);
+
+/// Loads a URDF file into `model`; throws UrdfLoadError naming the element at fault. With
+/// options.inertia = kNearestValid, a repaired inertia is reported on stderr (formatRepairNote).
 template <int NJ, int NF>
-void loadModel(const std::string& urdf_path, const RobotDescription& description, Model<NJ, NF>& model) {
-  const UrdfRecords records = readUrdfFile(urdf_path);
-  const ModelBuildResult result = buildModel(description, records.view(), model);
+void loadModel(const std::string& urdf_path, const RobotDescription& description, Model<NJ, NF>& model,
+               const ModelBuildOptions& options = {}) {
+  const UrdfRecords records = readUrdfFile(urdf_path, options.inertia);
+  const ModelBuildResult result = buildModel(description, records.view(), model, options);
   if (!result.ok()) throw UrdfLoadError(formatBuildError(records.source(), result));
+  if (result.repaired_inertias > 0) std::fprintf(stderr, "%s\n", formatRepairNote(records.source(), result).c_str());
 }
 
 }  // namespace wbc::tools

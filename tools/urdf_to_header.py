@@ -13,14 +13,21 @@ element, before anything is written:
   - every number is a finite decimal number (no nan, inf, hex, "3,5", trailing text), with the
     same grammar as tools/urdf_loader.cpp;
   - a link with <inertial> has a positive mass and an inertia that is positive definite and
-    satisfies the triangle inequality; moving links and the root have an <inertial>;
+    satisfies the triangle inequality (with --inertia-policy nearest-valid one that only breaks
+    the triangle inequality passes with a note, and the header tells buildModel to use the
+    nearest valid inertia: InertiaPolicy::kNearestValid); moving links and the root have an
+    <inertial>;
   - a movable joint has a non-zero axis and a <limit> with lower <= upper, effort > 0 and
-    velocity > 0; joint types revolute, continuous or fixed; one tree, no loops;
+    velocity > 0 (a continuous joint the description locks may have none); joint types
+    revolute, continuous or fixed; one tree, no loops;
   - with --description HEADER (the build always passes it): the URDF is the robot that header
     describes -- its base link is the root, its joints and locked joints are exactly the URDF's
-    movable joints, listed parents first, and its frames are URDF links.
+    movable joints, listed parents first, and its frames are URDF links; the names the Model
+    stores (robot, base, torque-controlled joints and the links they move, frames) fit a
+    wbc::Name; torque-controlled joints have a <limit>.
 
   urdf_to_header.py MODEL.urdf --output HEADER.hpp --namespace NAME [--description ROBOT.hpp]
+                    [--inertia-policy reject|nearest-valid]
 
 Exit status: 0 written; 1 the URDF or the description was rejected (nothing written);
 2 bad arguments (e.g. a namespace that is not an identifier); 3 the output cannot be written.
@@ -111,8 +118,10 @@ def symmetric_eigenvalues(m):
     return sorted([e_min, 3.0 * q - e_max - e_min, e_max])
 
 
-def check_mass_properties(where, mass, inertia):
-    """Same rule as buildModel (core/src/model_builder.cpp) and tools/urdf_loader.cpp."""
+def check_mass_properties(where, mass, inertia, repair=False):
+    """Same rule as buildModel (core/src/model_builder.cpp) and tools/urdf_loader.cpp. With
+    repair (--inertia-policy nearest-valid), an inertia that only breaks the triangle inequality
+    passes with a note: buildModel replaces it by the nearest valid one (InertiaPolicy)."""
     if not mass > 0.0:
         raise UrdfError(f"{where}: invalid mass or inertia: mass {mass!r} kg (must be positive and finite)")
     ixx, ixy, ixz, iyy, iyz, izz = inertia
@@ -122,10 +131,14 @@ def check_mass_properties(where, mass, inertia):
         raise UrdfError(f"{where}: invalid mass or inertia: inertia not positive definite ({moments})")
     tol = 1e-12 * e[2]
     if not (e[0] + e[1] >= e[2] - tol):
+        if repair:
+            print(f"urdf_to_header: note: {where}: inertia violates the triangle inequality ({moments}); "
+                  f"buildModel uses the nearest valid one (--inertia-policy nearest-valid)", file=sys.stderr)
+            return
         raise UrdfError(f"{where}: invalid mass or inertia: inertia violates the triangle inequality ({moments})")
 
 
-def parse(path):
+def parse(path, repair_inertia=False):
     try:
         root = ET.parse(path).getroot()
     except ET.ParseError as e:
@@ -157,7 +170,7 @@ def parse(path):
             mass = attr_number(mass_elem, "value", f"{where}: <mass>")
             inertia = [attr_number(inertia_elem, k, f"{where}: <inertia>") for k in
                        ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")]
-            check_mass_properties(where, mass, inertia)
+            check_mass_properties(where, mass, inertia, repair_inertia)
             rec["inertial"] = (frame, mass, inertia)
         collision = l.find("collision")
         if collision is not None:
@@ -195,11 +208,12 @@ def parse(path):
         if jtype != "fixed":
             if math.sqrt(sum(a * a for a in axis)) < 1e-9:
                 raise UrdfError(f"{where}: zero joint axis '{axis_elem.get('xyz')}'")
-            if lim is None:
-                raise UrdfError(f"{where}: {jtype} joint without <limit> (effort and velocity are required)")
-            if jtype == "revolute" and lim[0] > lim[1]:
+            # A continuous joint may lack <limit> if the description locks it (check_description).
+            if lim is None and jtype == "continuous":
+                pass
+            elif jtype == "revolute" and lim[0] > lim[1]:
                 raise UrdfError(f"{where}: <limit> lower {lim[0]!r} > upper {lim[1]!r}")
-            if not (lim[2] > 0.0 and lim[3] > 0.0):
+            elif not (lim[2] > 0.0 and lim[3] > 0.0):
                 raise UrdfError(f"{where}: <limit> effort {lim[2]!r} and velocity {lim[3]!r} must be positive")
         joints.append({"name": jname, "type": jtype, "parent": parent.get("link"), "child": child.get("link"),
                        "origin": origin(j, where), "axis": axis, "limit": lim})
@@ -267,6 +281,9 @@ def read_description(path):
     return base.group(1), joints, locked, frames
 
 
+NAME_CAPACITY = 48  # wbc::Name::kCapacity (core/include/wbc/core/model.hpp)
+
+
 def check_description(robot, links, joints, description, path):
     """The URDF must be the robot the description names (what buildModel checks at start-up,
     checked here at build time so that a different robot stops the build)."""
@@ -290,6 +307,19 @@ def check_description(robot, links, joints, description, path):
     if extra or len(movable) != len(names) + len(locked):
         raise UrdfError(f"{where}: robot '{robot}' has {len(movable)} movable joints, the description "
                         f"{len(names)} + {len(locked)} locked; not in the description: {extra}")
+    # The names the Model stores must fit a Name (47 characters), as buildModel checks.
+    stored = [("robot", robot), ("link", base)] + [("frame", f) for f in frames]
+    for n in names:
+        stored += [("joint", n), ("link", by_name[n]["child"])]
+    for kind, n in stored:
+        if len(n) > NAME_CAPACITY - 1:
+            raise UrdfError(f"{kind} '{n}': name longer than {NAME_CAPACITY - 1} characters (the Model stores it in "
+                            f"a wbc::Name); only the names of the robot, its base, torque-controlled joints and the "
+                            f"links they move, and frames are limited")
+    for n in names:  # a torque-controlled joint needs its limits; a locked one is frozen
+        if by_name[n]["limit"] is None:
+            raise UrdfError(f"joint '{n}': {by_name[n]['type']} joint without <limit> (effort and velocity are "
+                            f"required for a torque-controlled joint; a locked one needs none)")
     for f in frames:
         if f not in link_names:
             raise UrdfError(f"{where}: frame '{f}' is not a link of robot '{robot}'")
@@ -318,10 +348,11 @@ def cstr(s):
     return '"' + s + '"'
 
 
-def emit(robot, links, joints, namespace, source):
+def emit(robot, links, joints, namespace, source, inertia_policy="kReject"):
     ident = "".join(p.capitalize() for p in re.split(r"[_\-]", namespace))
     out = ["#pragma once",
            f"// Generated from {source} by tools/urdf_to_header.py. Do not edit.",
+           '#include "wbc/core/model_builder.hpp"',
            '#include "wbc/core/urdf_records.hpp"', "",
            "namespace wbc::generated {", "",
            f"inline constexpr UrdfLinkRecord k{ident}Links[] = {{"]
@@ -344,7 +375,9 @@ def emit(robot, links, joints, namespace, source):
     out += ["};", "",
             f"inline constexpr UrdfView k{ident}Urdf{{{cstr(robot)}, k{ident}Links, {len(links)}, "
             f"k{ident}Joints, {len(joints)}}};",
-            f"inline constexpr int k{ident}MovableJointCount = {movable};", "",
+            f"inline constexpr int k{ident}MovableJointCount = {movable};",
+            f"/// buildModel's option for this URDF (urdf_to_header.py --inertia-policy).",
+            f"inline constexpr InertiaPolicy k{ident}InertiaPolicy = InertiaPolicy::{inertia_policy};", "",
             "}  // namespace wbc::generated", ""]
     return "\n".join(out)
 
@@ -356,15 +389,20 @@ def main():
     ap.add_argument("--namespace", required=True, help="identifier stem, e.g. toro_like")
     ap.add_argument("--description", help="robot-description header the URDF must match, "
                                           "e.g. core/include/wbc/robots/toro_like.hpp")
+    ap.add_argument("--inertia-policy", choices=("reject", "nearest-valid"), default="reject",
+                    help="an inertia that breaks the triangle inequality: stop the build (default), or "
+                         "accept it with a note and let buildModel use the nearest valid one")
     args = ap.parse_args()
     if not re.fullmatch(r"[A-Za-z][A-Za-z0-9]*([_-][A-Za-z0-9]+)*", args.namespace):
         ap.error(f"--namespace '{args.namespace}': must be an identifier stem (letters, digits, '_' or '-' "
                  f"between them, starting with a letter), e.g. toro_like")
     try:
-        robot, links, joints = parse(args.urdf)
+        repair = args.inertia_policy == "nearest-valid"
+        robot, links, joints = parse(args.urdf, repair)
         if args.description:
             check_description(robot, links, joints, read_description(args.description), args.description)
-        text = emit(robot, links, joints, args.namespace, os.path.basename(args.urdf))
+        text = emit(robot, links, joints, args.namespace, os.path.basename(args.urdf),
+                    "kNearestValid" if repair else "kReject")
     except UrdfError as e:
         print(f"urdf_to_header: error: {e}", file=sys.stderr)
         return 1

@@ -51,6 +51,17 @@ int findUrdfJoint(const UrdfView& urdf, const char* name) {
 }
 bool movable(UrdfJointType t) { return t == UrdfJointType::kRevolute || t == UrdfJointType::kContinuous; }
 
+/// A <limit> the Model can use: effort and velocity positive; for a revolute joint lower <= upper.
+bool usableLimit(const UrdfJointRecord& joint) {
+  const bool limited = joint.type == UrdfJointType::kRevolute;
+  return joint.has_limit && std::isfinite(joint.effort) && std::isfinite(joint.velocity) && joint.effort > 0.0 &&
+         joint.velocity > 0.0 &&
+         !(limited && (!std::isfinite(joint.lower) || !std::isfinite(joint.upper) || joint.lower > joint.upper));
+}
+
+/// Longer than a Name holds (Name::kCapacity - 1 characters).
+bool tooLong(const char* name) { return name != nullptr && std::strlen(name) >= static_cast<std::size_t>(Name::kCapacity); }
+
 ModelBuildResult fail(ModelBuildCode code, const char* kind, const char* name) {
   ModelBuildResult r;
   r.code = code;
@@ -62,18 +73,19 @@ ModelBuildResult fail(ModelBuildCode code, const char* kind, const char* name) {
 // principal moments satisfy the triangle inequality. Mass 0 is rejected too: it is what an
 // unreadable <mass value> becomes in urdfdom, so it would drop a body's mass silently. A
 // massless frame link (attached by a fixed joint) simply has no <inertial>.
-bool validInertia(const UrdfLinkRecord& l) {
+enum class InertiaCheck : std::uint8_t { kValid, kTriangleOnly, kInvalid };
+InertiaCheck checkInertia(const UrdfLinkRecord& l) {
   const double v[] = {l.mass_kg, l.ixx, l.ixy, l.ixz, l.iyy, l.iyz, l.izz};
   for (double x : v)
-    if (!std::isfinite(x)) return false;
-  if (!(l.mass_kg > 0.0)) return false;
+    if (!std::isfinite(x)) return InertiaCheck::kInvalid;
+  if (!(l.mass_kg > 0.0)) return InertiaCheck::kInvalid;
   Matrix3 inertia;
   inertia << l.ixx, l.ixy, l.ixz, l.ixy, l.iyy, l.iyz, l.ixz, l.iyz, l.izz;
   Eigen::SelfAdjointEigenSolver<Matrix3> eig(inertia, Eigen::EigenvaluesOnly);
-  const Vector3 e = eig.eigenvalues();
-  if (e.minCoeff() <= 0.0) return false;
+  const Vector3 e = eig.eigenvalues();  // ascending
+  if (e.minCoeff() <= 0.0) return InertiaCheck::kInvalid;
   const double tol = 1e-12 * e.maxCoeff();
-  return e[0] + e[1] >= e[2] - tol && e[1] + e[2] >= e[0] - tol && e[0] + e[2] >= e[1] - tol;
+  return e[0] + e[1] >= e[2] - tol ? InertiaCheck::kValid : InertiaCheck::kTriangleOnly;
 }
 
 }  // namespace
@@ -127,28 +139,32 @@ Pose linkInBody(const UrdfView& urdf, const TreeTables& tables, int link) {
 }
 
 ModelBuildResult resolveTree(const RobotDescription& description, const UrdfView& urdf, int num_joints,
-                             TreeTables& t) {
+                             const ModelBuildOptions& options, TreeTables& t) {
+  int repaired = 0, first_repaired = -1;
   if (urdf.num_links > kMaxUrdfElements || urdf.num_joints > kMaxUrdfElements || urdf.num_links < 1)
     return fail(ModelBuildCode::kTooManyElements, "robot", urdf.robot_name);
   t.num_links = urdf.num_links;
 
   for (int l = 0; l < urdf.num_links; ++l) {
     const UrdfLinkRecord& link = urdf.links[l];
-    if (std::strlen(link.name) >= static_cast<std::size_t>(Name::kCapacity))
-      return fail(ModelBuildCode::kNameTooLong, "link", link.name);
     for (int o = 0; o < l; ++o)
       if (std::strcmp(urdf.links[o].name, link.name) == 0) return fail(ModelBuildCode::kDuplicateName, "link", link.name);
     if (link.has_inertial && !finiteOrigin(link.inertial_origin))
       return fail(ModelBuildCode::kNonFiniteValue, "link", link.name);
-    if (link.has_inertial && !validInertia(link)) return fail(ModelBuildCode::kInvalidInertia, "link", link.name);
+    t.link_repair_inertia[l] = false;
+    if (link.has_inertial) {
+      const InertiaCheck c = checkInertia(link);
+      const bool repair = c == InertiaCheck::kTriangleOnly && options.inertia == InertiaPolicy::kNearestValid;
+      if (c != InertiaCheck::kValid && !repair) return fail(ModelBuildCode::kInvalidInertia, "link", link.name);
+      t.link_repair_inertia[l] = repair;
+      if (repair && repaired++ == 0) first_repaired = l;
+    }
     t.link_parent_joint[l] = -1;
     t.link_body[l] = -1;
   }
 
   for (int j = 0; j < urdf.num_joints; ++j) {
     const UrdfJointRecord& joint = urdf.joints[j];
-    if (std::strlen(joint.name) >= static_cast<std::size_t>(Name::kCapacity))
-      return fail(ModelBuildCode::kNameTooLong, "joint", joint.name);
     for (int o = 0; o < j; ++o)
       if (std::strcmp(urdf.joints[o].name, joint.name) == 0)
         return fail(ModelBuildCode::kDuplicateName, "joint", joint.name);
@@ -167,11 +183,6 @@ ModelBuildResult resolveTree(const RobotDescription& description, const UrdfView
       const Vector3 axis(joint.axis[0], joint.axis[1], joint.axis[2]);
       if (axis.norm() < 1e-9) return fail(ModelBuildCode::kInvalidAxis, "joint", joint.name);
       t.joint_axis[j] = axis.normalized();
-      const bool limited = joint.type == UrdfJointType::kRevolute;
-      if (!joint.has_limit || !std::isfinite(joint.effort) || !std::isfinite(joint.velocity) || joint.effort <= 0.0 ||
-          joint.velocity <= 0.0 ||
-          (limited && (!std::isfinite(joint.lower) || !std::isfinite(joint.upper) || joint.lower > joint.upper)))
-        return fail(ModelBuildCode::kMissingLimit, "joint", joint.name);
     }
   }
 
@@ -200,6 +211,20 @@ ModelBuildResult resolveTree(const RobotDescription& description, const UrdfView
     t.joint_moving[j] = movable(urdf.joints[j].type) && !locked;
     if (t.joint_moving[j]) ++actuated;
   }
+  // A torque-controlled joint needs its limits; a locked one is frozen and needs none.
+  for (int j = 0; j < urdf.num_joints; ++j)
+    if (t.joint_moving[j] && !usableLimit(urdf.joints[j])) return fail(ModelBuildCode::kMissingLimit, "joint", urdf.joints[j].name);
+  // The names the Model stores must fit a Name; the others (fixed and locked joints, links merged
+  // into a body) are only compared where they are, so any length will do.
+  if (tooLong(urdf.robot_name)) return fail(ModelBuildCode::kNameTooLong, "robot", urdf.robot_name);
+  if (tooLong(urdf.links[t.base_link].name)) return fail(ModelBuildCode::kNameTooLong, "link", urdf.links[t.base_link].name);
+  for (int j = 0; j < urdf.num_joints; ++j) {
+    if (!t.joint_moving[j]) continue;
+    if (tooLong(urdf.joints[j].name)) return fail(ModelBuildCode::kNameTooLong, "joint", urdf.joints[j].name);
+    if (tooLong(urdf.joints[j].child)) return fail(ModelBuildCode::kNameTooLong, "link", urdf.joints[j].child);
+  }
+  for (int f = 0; f < description.num_frames; ++f)
+    if (tooLong(description.frame_names[f])) return fail(ModelBuildCode::kNameTooLong, "frame", description.frame_names[f]);
   // A moving link, and the base, must carry mass properties.
   for (int l = 0; l < urdf.num_links; ++l) {
     const int j = t.link_parent_joint[l];
@@ -248,7 +273,24 @@ ModelBuildResult resolveTree(const RobotDescription& description, const UrdfView
     }
   }
 
-  return ModelBuildResult{};
+  ModelBuildResult ok;
+  ok.repaired_inertias = repaired;
+  if (repaired > 0) setElement(ok, "link", urdf.links[first_repaired].name);
+  return ok;
+}
+
+Matrix3 nearestValidInertia(const Matrix3& inertia) {
+  // The valid inertias are a convex set that depends on the principal moments only, so the
+  // nearest one in the Frobenius norm keeps the principal axes and projects the moments
+  // (lambda_0 <= lambda_1 <= lambda_2, all > 0) onto lambda_2 <= lambda_0 + lambda_1: each moves
+  // by d = (lambda_2 - lambda_0 - lambda_1) / 3, the largest down, the other two up.
+  Eigen::SelfAdjointEigenSolver<Matrix3> eig(inertia);
+  Vector3 e = eig.eigenvalues();
+  const double d = (e[2] - e[0] - e[1]) / 3.0;
+  if (d > 0.0) e += Vector3(d, d, -d);
+  const Matrix3& V = eig.eigenvectors();
+  const Matrix3 repaired = V * e.asDiagonal() * V.transpose();
+  return 0.5 * (repaired + repaired.transpose());
 }
 
 }  // namespace detail

@@ -8,6 +8,8 @@ static_assert(generated::kToroLikeMovableJointCount ==
                   kNumJoints + static_cast<int>(sizeof(kLockedJoints) / sizeof(kLockedJoints[0])),
               "models/toro_like.urdf: movable joint count differs from the description (torque-controlled + locked)");
 
-ModelBuildResult buildModel(Model& model) { return wbc::buildModel(kDescription, generated::kToroLikeUrdf, model); }
+ModelBuildResult buildModel(Model& model) {
+  return wbc::buildModel(kDescription, generated::kToroLikeUrdf, model, ModelBuildOptions{generated::kToroLikeInertiaPolicy});
+}
 
 }  // namespace wbc::toro_like

@@ -2,6 +2,8 @@
 #include <doctest/doctest.h>
 
 #include <cstring>
+#include <random>
+#include <string>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
@@ -186,6 +188,140 @@ TEST_CASE("GIVEN a bad URDF WHEN the model is built THEN the error names the ele
     CHECK(res.code == ModelBuildCode::kBaseHasParent);
     CHECK(std::string(res.element) == "joint 'world_joint'");
   }
+}
+
+TEST_CASE("GIVEN names longer than a Name holds WHEN built THEN only the names the Model stores are refused") {
+  // 60 characters: more than Name::kCapacity - 1 = 47.
+  static const std::string long_name(60, 'x');
+  Records r;
+  SUBCASE("a fixed sensor joint: only compared, never stored") {
+    r.joint("imu_joint").name = long_name.c_str();
+    CHECK(build(r).ok());
+  }
+  SUBCASE("a link merged into a body (the head, behind the locked neck)") {
+    r.link("head").name = long_name.c_str();
+    r.joint("neck_pitch").child = long_name.c_str();
+    CHECK(build(r).ok());
+  }
+  SUBCASE("a locked joint") {
+    r.joint("neck_yaw").name = long_name.c_str();
+    static const RobotDescription renamed = [] {
+      static LockedJoint locked[] = {{long_name.c_str(), 0.0}, {"neck_pitch", 0.0}};
+      RobotDescription d = tl::kDescription;
+      d.locked_joints = locked;
+      return d;
+    }();
+    static tl::Model model;
+    CHECK(buildModel(renamed, r.view(), model).ok());
+  }
+  SUBCASE("a torque-controlled joint: stored, refused") {
+    r.joint("l_knee").name = long_name.c_str();
+    const auto res = build(r);
+    CHECK(res.code == ModelBuildCode::kNameTooLong);
+    CHECK(std::string(res.element) == "joint '" + long_name + "'");
+  }
+  SUBCASE("the link a torque-controlled joint moves: stored, refused") {
+    r.link("l_shank").name = long_name.c_str();
+    r.joint("l_knee").child = long_name.c_str();
+    r.joint("l_ankle_pitch").parent = long_name.c_str();
+    const auto res = build(r);
+    CHECK(res.code == ModelBuildCode::kNameTooLong);
+    CHECK(std::string(res.element) == "link '" + long_name + "'");
+  }
+}
+
+TEST_CASE("GIVEN a locked joint without <limit> WHEN built THEN ok; a torque-controlled one without THEN kMissingLimit") {
+  Records r;
+  SUBCASE("a locked continuous joint without <limit>") {
+    r.joint("neck_yaw").type = UrdfJointType::kContinuous;
+    r.joint("neck_yaw").has_limit = false;
+    CHECK(build(r).ok());
+  }
+  SUBCASE("a locked revolute joint without <limit>") {
+    r.joint("neck_pitch").has_limit = false;
+    CHECK(build(r).ok());
+  }
+  SUBCASE("a torque-controlled continuous joint without <limit>") {
+    r.joint("torso_yaw").type = UrdfJointType::kContinuous;
+    r.joint("torso_yaw").has_limit = false;
+    const auto res = build(r);
+    CHECK(res.code == ModelBuildCode::kMissingLimit);
+    CHECK(std::string(res.element) == "joint 'torso_yaw'");
+  }
+}
+
+TEST_CASE("GIVEN an inertia breaking the triangle inequality WHEN built with InertiaPolicy::kNearestValid THEN repaired and reported") {
+  Records r;
+  auto& torso = r.link("torso");
+  torso.ixx = 0.1;
+  torso.iyy = 0.1;
+  torso.izz = 0.5;  // 0.5 > 0.1 + 0.1
+  ModelBuildOptions repair;
+  repair.inertia = InertiaPolicy::kNearestValid;
+  static tl::Model model;
+  SUBCASE("the default policy refuses it") { CHECK(build(r).code == ModelBuildCode::kInvalidInertia); }
+  SUBCASE("repaired: the model is built, the repair named") {
+    const ModelBuildResult res = buildModel(tl::kDescription, r.view(), model, repair);
+    REQUIRE(res.ok());
+    CHECK(res.repaired_inertias == 1);
+    CHECK(std::string(res.element) == "link 'torso'");
+    // The same model as one built (with the default policy) from the repaired numbers: moments
+    // (0.1, 0.1, 0.5) -> d = 0.1 -> (0.2, 0.2, 0.4), the axes kept.
+    Records fixed = r;
+    fixed.link("torso").ixx = 0.2;
+    fixed.link("torso").iyy = 0.2;
+    fixed.link("torso").izz = 0.4;
+    static tl::Model reference;
+    REQUIRE(buildModel(tl::kDescription, fixed.view(), reference).ok());
+    for (std::size_t b = 0; b < model.inertia.size(); ++b)
+      CHECK((model.inertia[b].inertia_com - reference.inertia[b].inertia_com).norm() < 1e-14);
+  }
+  SUBCASE("intact inertias are left alone and not reported") {
+    const ModelBuildResult res = buildModel(tl::kDescription, Records{}.view(), model, repair);
+    REQUIRE(res.ok());
+    CHECK(res.repaired_inertias == 0);
+    static tl::Model reference;
+    REQUIRE(buildModel(tl::kDescription, Records{}.view(), reference).ok());
+    for (std::size_t b = 0; b < model.inertia.size(); ++b) CHECK(model.inertia[b].inertia_com == reference.inertia[b].inertia_com);
+  }
+  SUBCASE("a non-positive-definite inertia is not repaired") {
+    torso.izz = -0.5;
+    CHECK(buildModel(tl::kDescription, r.view(), model, repair).code == ModelBuildCode::kInvalidInertia);
+  }
+}
+
+TEST_CASE("GIVEN random inertias breaking the triangle inequality WHEN repaired THEN valid, on the boundary, and no valid inertia nearby is nearer") {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const auto moments = [](const Matrix3& I) {
+    return Eigen::SelfAdjointEigenSolver<Matrix3>(I, Eigen::EigenvaluesOnly).eigenvalues().eval();
+  };
+  const auto valid = [&](const Matrix3& I) {
+    const Vector3 e = moments(I);
+    return e[0] > 0.0 && e[0] + e[1] >= e[2] - 1e-12 * e[2];
+  };
+  int checked = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Matrix3 R = Quaternion(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
+    const Vector3 e(0.05 + 0.5 * std::abs(u(rng)), 0.05 + 0.5 * std::abs(u(rng)), 0.0);
+    const Vector3 m(e[0], e[1], (e[0] + e[1]) * (1.05 + std::abs(u(rng))));  // breaks it
+    const Matrix3 I = R * m.asDiagonal() * R.transpose();
+    const Matrix3 J = detail::nearestValidInertia(I);
+    CHECK(valid(J));
+    const Vector3 ej = moments(J);
+    CHECK(ej[2] == doctest::Approx(ej[0] + ej[1]).epsilon(1e-12));  // on the boundary
+    // No valid inertia among random perturbations of J is nearer to I.
+    const double dist = (J - I).norm();
+    for (int k = 0; k < 200; ++k) {
+      Matrix3 P = Matrix3::Zero();
+      for (int i = 0; i < 3; ++i)
+        for (int j = i; j < 3; ++j) P(i, j) = P(j, i) = 0.05 * dist * u(rng);
+      const Matrix3 K = J + P;
+      if (valid(K)) CHECK((K - I).norm() >= dist * (1.0 - 1e-12));
+    }
+    ++checked;
+  }
+  CHECK(checked == 200);
 }
 
 TEST_CASE("GIVEN a description listing a child before its parent THEN kJointOrder") {

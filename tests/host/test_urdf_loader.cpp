@@ -84,6 +84,24 @@ TEST_CASE("GIVEN the TORO URDF WHEN loaded with urdfdom and from the generated h
 
 TEST_CASE("GIVEN the small valid URDF THEN it loads") { CHECK(loadError("valid_mini.urdf").empty()); }
 
+TEST_CASE("GIVEN an inertia breaking the triangle inequality WHEN loaded with InertiaPolicy::kNearestValid THEN it loads, repaired and noted") {
+  static Model<2, 1> mini;
+  ModelBuildOptions repair;
+  repair.inertia = InertiaPolicy::kNearestValid;
+  const std::string path = std::string(WBC_BAD_URDF_DIR) + "/triangle_inequality.urdf";
+  CHECK_NOTHROW(tools::loadModel(path, kMini, mini, repair));
+  CHECK(mini.initialized);
+  CHECK_THROWS_AS(tools::readUrdfFile(path), tools::UrdfLoadError);  // the default policy refuses it
+  const tools::UrdfRecords records = tools::readUrdfFile(path, InertiaPolicy::kNearestValid);
+  const ModelBuildResult res = buildModel(kMini, records.view(), mini, repair);
+  REQUIRE(res.ok());
+  CHECK(res.repaired_inertias == 1);
+  const std::string note = tools::formatRepairNote(records.source(), res);
+  CHECK(note.find("triangle_inequality.urdf: note: replaced 1 inertia(s)") != std::string::npos);
+  CHECK(note.find("the first link 'b'") != std::string::npos);
+  CHECK(tools::formatRepairNote(records.source(), ModelBuildResult{}).empty());
+}
+
 TEST_CASE("GIVEN a bad URDF WHEN loaded on the host THEN the error names the file and the element") {
   struct Case {
     const char* file;

@@ -106,9 +106,56 @@ with tempfile.TemporaryDirectory() as tmp:
             r = run(path, "--output", out + "v", "--namespace", "toro_like", "--description", toro_description)
             report(r.returncode == 1 and expected in r.stderr and not os.path.exists(out + "v"),
                    f"TORO with {what}: {first_line(r.stderr)}")
+        # A continuous joint without <limit>: fine when the description locks it (the neck), refused
+        # when it is torque-controlled (torso_yaw), as buildModel does at start-up.
+        def continuous_without_limit(name, lim):
+            return text.replace(f'<joint name="{name}" type="revolute">', f'<joint name="{name}" type="continuous">', 1).replace(
+                lim, "", 1)
+        locked = continuous_without_limit("neck_yaw", '<limit lower="-1.5" upper="1.5" effort="10.0" velocity="2.0"/>')
+        path = os.path.join(tmp, "locked_continuous.urdf")
+        open(path, "w").write(locked)
+        r = run(path, "--output", out + "l", "--namespace", "toro_like", "--description", toro_description)
+        report(r.returncode == 0 and os.path.exists(out + "l"),
+               f"TORO with the locked neck_yaw continuous, without <limit>: accepted (rc {r.returncode}) {first_line(r.stderr)}")
+        moving = continuous_without_limit("torso_yaw", '<limit lower="-1.0" upper="1.0" effort="150.0" velocity="2.0"/>')
+        path = os.path.join(tmp, "moving_continuous.urdf")
+        open(path, "w").write(moving)
+        r = run(path, "--output", out + "t", "--namespace", "toro_like", "--description", toro_description)
+        report(r.returncode == 1 and "joint 'torso_yaw': continuous joint without <limit>" in r.stderr and
+               not os.path.exists(out + "t"), f"TORO with torso_yaw continuous, without <limit>: {first_line(r.stderr)}")
+        # Names the Model stores must fit a wbc::Name (47 characters); others may be longer.
+        long_name = "x" * 60
+        stored = text.replace('"l_knee"', f'"{long_name}"')
+        path = os.path.join(tmp, "long_joint.urdf")
+        open(path, "w").write(stored)
+        locked_desc = os.path.join(tmp, "long_description.hpp")
+        open(locked_desc, "w").write(open(toro_description).read().replace('"l_knee"', f'"{long_name}"'))
+        r = run(path, "--output", out + "n", "--namespace", "toro_like", "--description", locked_desc)
+        report(r.returncode == 1 and f"joint '{long_name}': name longer than 47 characters" in r.stderr and
+               not os.path.exists(out + "n"), f"TORO with a 60-character torque-controlled joint: {first_line(r.stderr)}")
+        unstored = text.replace('"imu_joint"', f'"{long_name}"')
+        path = os.path.join(tmp, "long_fixed.urdf")
+        open(path, "w").write(unstored)
+        r = run(path, "--output", out + "f", "--namespace", "toro_like", "--description", toro_description)
+        report(r.returncode == 0, f"TORO with a 60-character fixed joint: accepted (rc {r.returncode}) {first_line(r.stderr)}")
         r = run(toro, "--output", out + "d", "--namespace", "toro_like", "--description", os.path.join(tmp, "none.hpp"))
         report(r.returncode == 1 and "robot description" in r.stderr and "No such file" in r.stderr,
                f"a missing description header: {first_line(r.stderr)}")
+
+    # --inertia-policy nearest-valid: an inertia that only breaks the triangle inequality passes
+    # with a note, and the header tells buildModel to repair it; the default refuses it (CASES).
+    r = run(os.path.join(bad_dir, "triangle_inequality.urdf"), "--output", out + "i", "--namespace", "mini",
+            "--inertia-policy", "nearest-valid")
+    report(r.returncode == 0 and "note: link 'b': inertia violates the triangle inequality" in r.stderr and
+           "InertiaPolicy::kNearestValid" in open(out + "i").read(),
+           f"triangle_inequality.urdf --inertia-policy nearest-valid: accepted (rc {r.returncode}) {first_line(r.stderr)}")
+    r = run(os.path.join(bad_dir, "inertia_not_positive_definite.urdf"), "--output", out + "p", "--namespace", "mini",
+            "--inertia-policy", "nearest-valid")
+    report(r.returncode == 1 and "not positive definite" in r.stderr and not os.path.exists(out + "p"),
+           f"not positive definite, --inertia-policy nearest-valid: still refused: {first_line(r.stderr)}")
+    r = run(os.path.join(bad_dir, "valid_mini.urdf"), "--output", out + "r", "--namespace", "mini")
+    report(r.returncode == 0 and "InertiaPolicy::kReject" in open(out + "r").read(),
+           f"valid_mini.urdf: the header's policy is kReject by default (rc {r.returncode})")
 
     # Arguments and output.
     for ns in ("a b;c", "1abc", "a::b", "", "x\"y"):

@@ -16,7 +16,7 @@ enum class ModelBuildCode : std::uint8_t {
   kOk = 0,
   // 100-129: the URDF itself is malformed or unsupported
   kTooManyElements = 100,   ///< more links/joints than kMaxUrdfElements
-  kNameTooLong = 101,       ///< a name longer than Name::kCapacity - 1
+  kNameTooLong = 101,       ///< a name the Model stores (robot, base, torque-controlled joints and their links, frames) longer than Name::kCapacity - 1
   kNonFiniteValue = 102,    ///< a NaN/Inf in an origin, axis, limit or inertia
   kMissingInertia = 103,    ///< a moving link (or the base) has no <inertial>
   kInvalidInertia = 104,    ///< mass not positive, or inertia not positive definite / violates the triangle inequality
@@ -26,7 +26,7 @@ enum class ModelBuildCode : std::uint8_t {
   kDisconnectedLink = 108,  ///< a link not connected to the base
   kMissingBaseLink = 109,   ///< the description's base link is not in the URDF
   kBaseHasParent = 110,     ///< the base link is the child of a joint
-  kMissingLimit = 111,      ///< a movable joint without a usable <limit>
+  kMissingLimit = 111,      ///< a torque-controlled joint without a usable <limit> (a locked one needs none)
   kInvalidAxis = 112,       ///< a zero joint axis
   kDuplicateName = 113,     ///< two links or two joints with one name
   // 130-149: the URDF does not match the compile-time robot description
@@ -37,12 +37,27 @@ enum class ModelBuildCode : std::uint8_t {
   kDescriptionMismatch = 134, ///< description sizes differ from the Model's compile-time sizes
 };
 
-/// Outcome of buildModel. `element` names the URDF element at fault, e.g. "joint 'l_knee'".
+/// What buildModel does with an inertia that is positive definite but breaks the triangle
+/// inequality (not physical; published URDFs have such links, often a head or a sensor box).
+enum class InertiaPolicy : std::uint8_t {
+  kReject,        ///< kInvalidInertia (the default)
+  kNearestValid,  ///< use the nearest valid inertia (Frobenius norm: the principal moments
+                  ///< projected onto lambda_max = sum of the other two, the axes kept), and
+                  ///< report it in ModelBuildResult::repaired_inertias
+};
+
+struct ModelBuildOptions {
+  InertiaPolicy inertia = InertiaPolicy::kReject;
+};
+
+/// Outcome of buildModel. `element` names the URDF element at fault, e.g. "joint 'l_knee'"; on
+/// success with repaired inertias, the first repaired link.
 struct ModelBuildResult {
   ModelBuildCode code = ModelBuildCode::kOk;
   char element[96] = {};
   int found = 0;     ///< for count mismatches: what the URDF has
   int expected = 0;  ///< for count mismatches: what the description expects
+  int repaired_inertias = 0;  ///< links whose inertia InertiaPolicy::kNearestValid replaced
   bool ok() const { return code == ModelBuildCode::kOk; }
 };
 
@@ -66,10 +81,14 @@ struct TreeTables {
   double joint_lock_rad[kMaxUrdfElements];  ///< angle of a locked joint
   Vector3 joint_axis[kMaxUrdfElements];     ///< normalised axis of movable joints
   int body_joint[kMaxUrdfElements];         ///< URDF joint index of each body >= 1
+  bool link_repair_inertia[kMaxUrdfElements];  ///< its inertia is replaced by nearestValidInertia
 };
 
 ModelBuildResult resolveTree(const RobotDescription& description, const UrdfView& urdf, int num_joints,
-                             TreeTables& tables);
+                             const ModelBuildOptions& options, TreeTables& tables);
+
+/// The valid inertia nearest to a positive-definite one that breaks the triangle inequality.
+Matrix3 nearestValidInertia(const Matrix3& inertia);
 
 /// Pose of a URDF link frame in the frame of the body it belongs to.
 Pose linkInBody(const UrdfView& urdf, const TreeTables& tables, int link);
@@ -85,7 +104,8 @@ void setElement(ModelBuildResult& result, const char* kind, const char* name);
 
 /// Builds `model` from URDF records. On failure `model` is left with initialized == false.
 template <int NJ, int NF>
-ModelBuildResult buildModel(const RobotDescription& description, const UrdfView& urdf, Model<NJ, NF>& model) {
+ModelBuildResult buildModel(const RobotDescription& description, const UrdfView& urdf, Model<NJ, NF>& model,
+                            const ModelBuildOptions& options = {}) {
   model.initialized = false;
   ModelBuildResult result;
   if (description.num_joints != NJ || description.num_frames != NF) {
@@ -96,7 +116,7 @@ ModelBuildResult buildModel(const RobotDescription& description, const UrdfView&
     return result;
   }
   static detail::TreeTables tables;  // configure-time workspace; not re-entrant
-  result = detail::resolveTree(description, urdf, NJ, tables);
+  result = detail::resolveTree(description, urdf, NJ, options, tables);
   if (!result.ok()) return result;
 
   detail::copyName(urdf.robot_name, model.robot_name);
@@ -157,6 +177,7 @@ ModelBuildResult buildModel(const RobotDescription& description, const UrdfView&
     in_inertial_frame.mass_kg = link.mass_kg;
     in_inertial_frame.inertia_com << link.ixx, link.ixy, link.ixz, link.ixy, link.iyy, link.iyz, link.ixz,
         link.iyz, link.izz;
+    if (tables.link_repair_inertia[l]) in_inertial_frame.inertia_com = detail::nearestValidInertia(in_inertial_frame.inertia_com);
     const Pose X_body_inertial = detail::linkInBody(urdf, tables, l) * detail::poseFromOrigin(link.inertial_origin);
     auto& target = model.inertia[static_cast<std::size_t>(tables.link_body[l])];
     target = target.combined(in_inertial_frame.transformed(X_body_inertial));

@@ -33,6 +33,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 #include "wbc/core/types.hpp"
 
@@ -402,12 +403,17 @@ void ActiveSetQp<N, E, I>::whitenRows(const Problem& p) {
   gw_ = p.g;
   forward(gw_);
   // All rows at once: X = A L^-T by columns (contiguous axpys over the rows), then B = X^T.
+  // The axpys run over all R stored rows (R fixed at compile time: unrolled, vectorised, no
+  // per-call set-up); rows past m are stale and never read. Each used entry gets exactly the
+  // operations of a loop over m rows, so the result does not depend on R.
   const auto whiten = [this](const auto& A, const auto& b, int m, int offset) {
     if (m == 0) return;
-    X_.topRows(m) = A.topRows(m);
+    constexpr int R = std::decay_t<decltype(A)>::RowsAtCompileTime;
+    auto X = X_.template topRows<R>();
+    X = A;
     for (int i = 0; i < N; ++i) {
-      for (int k = 0; k < i; ++k) X_.col(i).head(m) -= L_(i, k) * X_.col(k).head(m);
-      X_.col(i).head(m) *= 1.0 / L_(i, i);
+      for (int k = 0; k < i; ++k) X.col(i) -= L_(i, k) * X.col(k);
+      X.col(i) *= 1.0 / L_(i, i);
     }
     for (int r = 0; r < m; ++r) {
       const int j = offset + r;
