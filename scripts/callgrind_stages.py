@@ -15,7 +15,7 @@ import sys
 # (stage, function-name pattern): the first function matching each pattern.
 STAGES = [
     ("sensor checks and freshness", r"BalanceController<.*>::acceptSnapshot\("),
-    ("state estimate (leg odometry, IMU)", r"LegOdometry<.*>::update\("),
+    ("state estimate (leg odometry, IMU)", r"LegOdometry<.*>::update\("),  # the CoM offset is not in it
     ("dynamics (computeAllTerms)", r"computeAllTerms<"),
     ("  forward kinematics", r"forwardKinematics<"),
     ("  frame Jacobians and derivatives", r"computeFrameJacobian<"),

@@ -47,7 +47,8 @@ UrdfRecords readUrdfFile(const std::string& path, InertiaPolicy policy = Inertia
 /// "file: joint 'x': <reason>" for a failed build.
 std::string formatBuildError(const std::string& source, const ModelBuildResult& result);
 
-/// "file: repaired N inertias (InertiaPolicy::kNearestValid), the first link 'x'", or "" if none.
+/// "file: note: replaced N inertia(s) that break the triangle inequality by the nearest valid one
+/// (InertiaPolicy::kNearestValid), the first link 'x'", or "" if none repaired.
 std::string formatRepairNote(const std::string& source, const ModelBuildResult& result);
 
 /// Loads a URDF file into `model`; throws UrdfLoadError naming the element at fault. With

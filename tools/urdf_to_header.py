@@ -13,8 +13,8 @@ element, before anything is written:
   - every number is a finite decimal number (no nan, inf, hex, "3,5", trailing text), with the
     same grammar as tools/urdf_loader.cpp;
   - a link with <inertial> has a positive mass and an inertia that is positive definite and
-    satisfies the triangle inequality (with --inertia-policy nearest-valid one that only breaks
-    the triangle inequality passes with a note, and the header tells buildModel to use the
+    satisfies the triangle inequality (with --inertia-policy nearest-valid, an inertia that only
+    breaks the triangle inequality passes with a note, and the header tells buildModel to use the
     nearest valid inertia: InertiaPolicy::kNearestValid); moving links and the root have an
     <inertial>;
   - a movable joint has a non-zero axis and a <limit> with lower <= upper, effort > 0 and
@@ -208,13 +208,8 @@ def parse(path, repair_inertia=False):
         if jtype != "fixed":
             if math.sqrt(sum(a * a for a in axis)) < 1e-9:
                 raise UrdfError(f"{where}: zero joint axis '{axis_elem.get('xyz')}'")
-            # A continuous joint may lack <limit> if the description locks it (check_description).
-            if lim is None and jtype == "continuous":
-                pass
-            elif jtype == "revolute" and lim[0] > lim[1]:
-                raise UrdfError(f"{where}: <limit> lower {lim[0]!r} > upper {lim[1]!r}")
-            elif not (lim[2] > 0.0 and lim[3] > 0.0):
-                raise UrdfError(f"{where}: <limit> effort {lim[2]!r} and velocity {lim[3]!r} must be positive")
+        # The limits' values are checked by check_limits: only torque-controlled joints need
+        # usable ones (a locked joint is frozen), which only the description tells.
         joints.append({"name": jname, "type": jtype, "parent": parent.get("link"), "child": child.get("link"),
                        "origin": origin(j, where), "axis": axis, "limit": lim})
     check_tree(links, joints)
@@ -284,6 +279,22 @@ def read_description(path):
 NAME_CAPACITY = 48  # wbc::Name::kCapacity (core/include/wbc/core/model.hpp)
 
 
+def check_limits(joints, names=None):
+    """A torque-controlled joint (one of `names`; every movable joint if None) needs a <limit>
+    with effort > 0 and velocity > 0, and lower <= upper if revolute, as buildModel checks."""
+    for j in joints:
+        if j["type"] == "fixed" or (names is not None and j["name"] not in names):
+            continue
+        where, lim = f"joint '{j['name']}'", j["limit"]
+        if lim is None:
+            raise UrdfError(f"{where}: {j['type']} joint without <limit> (effort and velocity are required for a "
+                            f"torque-controlled joint; a locked one needs none)")
+        if j["type"] == "revolute" and lim[0] > lim[1]:
+            raise UrdfError(f"{where}: <limit> lower {lim[0]!r} > upper {lim[1]!r}")
+        if not (lim[2] > 0.0 and lim[3] > 0.0):
+            raise UrdfError(f"{where}: <limit> effort {lim[2]!r} and velocity {lim[3]!r} must be positive")
+
+
 def check_description(robot, links, joints, description, path):
     """The URDF must be the robot the description names (what buildModel checks at start-up,
     checked here at build time so that a different robot stops the build)."""
@@ -316,10 +327,7 @@ def check_description(robot, links, joints, description, path):
             raise UrdfError(f"{kind} '{n}': name longer than {NAME_CAPACITY - 1} characters (the Model stores it in "
                             f"a wbc::Name); only the names of the robot, its base, torque-controlled joints and the "
                             f"links they move, and frames are limited")
-    for n in names:  # a torque-controlled joint needs its limits; a locked one is frozen
-        if by_name[n]["limit"] is None:
-            raise UrdfError(f"joint '{n}': {by_name[n]['type']} joint without <limit> (effort and velocity are "
-                            f"required for a torque-controlled joint; a locked one needs none)")
+    check_limits(joints, set(names))  # a torque-controlled joint needs its limits; a locked one is frozen
     for f in frames:
         if f not in link_names:
             raise UrdfError(f"{where}: frame '{f}' is not a link of robot '{robot}'")
@@ -401,6 +409,8 @@ def main():
         robot, links, joints = parse(args.urdf, repair)
         if args.description:
             check_description(robot, links, joints, read_description(args.description), args.description)
+        else:
+            check_limits(joints)  # without a description every movable joint counts as torque-controlled
         text = emit(robot, links, joints, args.namespace, os.path.basename(args.urdf),
                     "kNearestValid" if repair else "kReject")
     except UrdfError as e:

@@ -18,7 +18,7 @@ const char* describe(ModelBuildCode code) {
     case ModelBuildCode::kDisconnectedLink: return "link not connected to the base link";
     case ModelBuildCode::kMissingBaseLink: return "base link not found";
     case ModelBuildCode::kBaseHasParent: return "base link is the child of a joint";
-    case ModelBuildCode::kMissingLimit: return "movable joint without a valid <limit> (lower <= upper, effort > 0, velocity > 0)";
+    case ModelBuildCode::kMissingLimit: return "torque-controlled joint without a valid <limit> (lower <= upper, effort > 0, velocity > 0)";
     case ModelBuildCode::kInvalidAxis: return "zero joint axis";
     case ModelBuildCode::kDuplicateName: return "duplicate name";
     case ModelBuildCode::kJointCountMismatch: return "torque-controlled joint count differs from the robot description";

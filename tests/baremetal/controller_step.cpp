@@ -26,7 +26,7 @@ namespace {
 
 namespace robot = wbc::toro_like;
 
-// Static storage: the controller is ~140 kB, far beyond a sensible stack.
+// Static storage: the controller is ~113 kB (in the DTCM region), far beyond a sensible stack.
 BM_DTCM robot::BalanceController g_controller;
 robot::Snapshot g_snapshot;  // the ideal sensors (the state to report)
 robot::Snapshot g_live;      // what the producer delivers in cycle g_cycle

@@ -83,9 +83,14 @@ TEST_CASE("GIVEN misuse WHEN calling the algorithms THEN clear statuses") {
   CHECK(computeComFrameMatrices(data, com) == Status::kKinematicsNotComputed);
   REQUIRE(computeAllTerms(toroModel(), data, s, com) == Status::kOk);
   CHECK(computeComFrameMatrices(data, com) == Status::kOk);
-  REQUIRE(forwardKinematics(toroModel(), data, s) == Status::kOk);  // a new FK invalidates T_c
+  // A new FK invalidates T_c: even with M and C recomputed (so that only T_c is stale), refused.
+  REQUIRE(forwardKinematics(toroModel(), data, s) == Status::kOk);
+  REQUIRE(computeMassMatrix(toroModel(), data) == Status::kOk);
+  REQUIRE(computeCoriolisMatrix(toroModel(), data) == Status::kOk);
   com.mass_matrix_com.setConstant(7.0);
   CHECK(computeComFrameMatrices(data, com) == Status::kKinematicsNotComputed);
   CHECK(com.mass_matrix_com.isConstant(7.0));
+  REQUIRE(computeComFrameKinematics(toroModel(), data, tl::kEndEffectorFrames) == Status::kOk);
+  CHECK(computeComFrameMatrices(data, com) == Status::kOk);
   CHECK(std::strlen(describe(Status::kNonFiniteInput)) > 0);
 }

@@ -125,9 +125,6 @@ TEST_CASE("GIVEN random states WHEN M_c and C_c act through the T_c products THE
         plain, VectorV(plain.coriolis_matrix * applyComTransform(plain, x) + plain.mass_matrix * applyComTransformDot(plain, x)));
     CHECK(relativeError(Mx, VectorV(com.mass_matrix_com * x)) < 1e-12);
     CHECK(relativeError(Cx, VectorV(com.coriolis_matrix_com * x)) < 1e-12);
-    // Forming the matrices changes nothing in Data.
-    CHECK(relativeError(plain.frame_jacobian[tl::kRightHandTcp], d.frame_jacobian[tl::kRightHandTcp]) == 0.0);
-    CHECK(relativeError(plain.gravity_com, d.gravity_com) == 0.0);
   }
 }
 

@@ -220,6 +220,39 @@ TEST_CASE("GIVEN names longer than a Name holds WHEN built THEN only the names t
     CHECK(res.code == ModelBuildCode::kNameTooLong);
     CHECK(std::string(res.element) == "joint '" + long_name + "'");
   }
+  SUBCASE("a frame, the base link, the robot: stored, refused") {
+    static const RobotDescription long_frame = [] {
+      static const char* frames[tl::kNumFrames];
+      for (int f = 0; f < tl::kNumFrames; ++f) frames[f] = tl::kFrameNames[f];
+      frames[tl::kImu] = long_name.c_str();
+      RobotDescription d = tl::kDescription;
+      d.frame_names = frames;
+      return d;
+    }();
+    r.link("imu").name = long_name.c_str();
+    r.joint("imu_joint").child = long_name.c_str();
+    static tl::Model model;
+    ModelBuildResult res = buildModel(long_frame, r.view(), model);
+    CHECK(res.code == ModelBuildCode::kNameTooLong);
+    CHECK(std::string(res.element) == "frame '" + long_name + "'");
+    Records base;
+    base.link("pelvis").name = long_name.c_str();
+    for (auto& j : base.joints)
+      if (std::strcmp(j.parent, "pelvis") == 0) j.parent = long_name.c_str();
+    static const RobotDescription long_base = [] {
+      RobotDescription d = tl::kDescription;
+      d.base_link = long_name.c_str();
+      return d;
+    }();
+    res = buildModel(long_base, base.view(), model);
+    CHECK(res.code == ModelBuildCode::kNameTooLong);
+    CHECK(std::string(res.element) == "link '" + long_name + "'");
+    UrdfView robot = Records{}.view();
+    robot.robot_name = long_name.c_str();
+    res = buildModel(tl::kDescription, robot, model);
+    CHECK(res.code == ModelBuildCode::kNameTooLong);
+    CHECK(std::string(res.element) == "robot '" + long_name + "'");
+  }
   SUBCASE("the link a torque-controlled joint moves: stored, refused") {
     r.link("l_shank").name = long_name.c_str();
     r.joint("l_knee").child = long_name.c_str();
@@ -300,7 +333,7 @@ TEST_CASE("GIVEN random inertias breaking the triangle inequality WHEN repaired 
     const Vector3 e = moments(I);
     return e[0] > 0.0 && e[0] + e[1] >= e[2] - 1e-12 * e[2];
   };
-  int checked = 0;
+  int compared = 0;
   for (int trial = 0; trial < 200; ++trial) {
     const Matrix3 R = Quaternion(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
     const Vector3 e(0.05 + 0.5 * std::abs(u(rng)), 0.05 + 0.5 * std::abs(u(rng)), 0.0);
@@ -317,11 +350,12 @@ TEST_CASE("GIVEN random inertias breaking the triangle inequality WHEN repaired 
       for (int i = 0; i < 3; ++i)
         for (int j = i; j < 3; ++j) P(i, j) = P(j, i) = 0.05 * dist * u(rng);
       const Matrix3 K = J + P;
-      if (valid(K)) CHECK((K - I).norm() >= dist * (1.0 - 1e-12));
+      if (!valid(K)) continue;
+      CHECK((K - I).norm() >= dist * (1.0 - 1e-12));
+      ++compared;
     }
-    ++checked;
   }
-  CHECK(checked == 200);
+  CHECK(compared > 200 * 200 / 4);  // enough valid neighbours were compared (about half lie inside)
 }
 
 TEST_CASE("GIVEN a description listing a child before its parent THEN kJointOrder") {

@@ -217,7 +217,7 @@ TEST_CASE("GIVEN small URDFs with unreadable or invalid numbers WHEN loaded on t
       {"triangle_inequality.urdf", "link 'b': invalid mass or inertia: inertia violates the triangle inequality"},
       {"axis_text.urdf", "j2"},
       {"axis_zero.urdf", "joint 'j2': zero joint axis"},
-      {"limit_reversed.urdf", "joint 'j2': movable joint without a valid <limit>"},
+      {"limit_reversed.urdf", "joint 'j2': torque-controlled joint without a valid <limit>"},
       {"other_robot.urdf", "joint 'j1': joint of the robot description is not a movable URDF joint"},
   };
   for (const Case& c : cases) {

@@ -88,6 +88,11 @@ with tempfile.TemporaryDirectory() as tmp:
            f"the mini URDF against the TORO description: {first_line(r.stderr)}")
     if toro_description:
         text = open(toro).read()
+
+        def changed(new):  # a variant that is the unchanged URDF would test nothing
+            assert new != text, "the URDF's text changed: this variant no longer applies"
+            return new
+
         variants = {
             "a renamed joint": (text.replace('name="l_knee"', 'name="l_knee_joint"', 1), "joint 'l_knee' is not a movable joint"),
             "a missing frame": (text.replace('<link name="imu">', '<link name="imu_board">').replace(
@@ -100,7 +105,16 @@ with tempfile.TemporaryDirectory() as tmp:
                                     "robot 'toro_like' has 28 movable joints, the description 25 + 2 locked; "
                                     "not in the description: ['l_foot_ft_joint']"),
         }
+        # A locked joint with an unusable <limit> (effort 0): buildModel ignores it, and so does
+        # the generator; the same on a torque-controlled joint is refused.
+        zero_effort = changed(text.replace('<limit lower="-1.5" upper="1.5" effort="10.0" velocity="2.0"/>',
+                                           '<limit lower="-1.5" upper="1.5" effort="0.0" velocity="2.0"/>', 1))
+        path = os.path.join(tmp, "locked_zero_effort.urdf")
+        open(path, "w").write(zero_effort)
+        r = run(path, "--output", out + "z", "--namespace", "toro_like", "--description", toro_description)
+        report(r.returncode == 0, f"TORO with the locked neck_yaw's effort 0: accepted (rc {r.returncode}) {first_line(r.stderr)}")
         for what, (xml, expected) in variants.items():
+            assert xml != text, what
             path = os.path.join(tmp, what.replace(" ", "_") + ".urdf")
             open(path, "w").write(xml)
             r = run(path, "--output", out + "v", "--namespace", "toro_like", "--description", toro_description)
@@ -109,8 +123,9 @@ with tempfile.TemporaryDirectory() as tmp:
         # A continuous joint without <limit>: fine when the description locks it (the neck), refused
         # when it is torque-controlled (torso_yaw), as buildModel does at start-up.
         def continuous_without_limit(name, lim):
-            return text.replace(f'<joint name="{name}" type="revolute">', f'<joint name="{name}" type="continuous">', 1).replace(
-                lim, "", 1)
+            new = text.replace(f'<joint name="{name}" type="revolute">', f'<joint name="{name}" type="continuous">', 1)
+            assert lim in new, f"no {lim} in the URDF"
+            return changed(new.replace(lim, "", 1))
         locked = continuous_without_limit("neck_yaw", '<limit lower="-1.5" upper="1.5" effort="10.0" velocity="2.0"/>')
         path = os.path.join(tmp, "locked_continuous.urdf")
         open(path, "w").write(locked)
@@ -125,7 +140,7 @@ with tempfile.TemporaryDirectory() as tmp:
                not os.path.exists(out + "t"), f"TORO with torso_yaw continuous, without <limit>: {first_line(r.stderr)}")
         # Names the Model stores must fit a wbc::Name (47 characters); others may be longer.
         long_name = "x" * 60
-        stored = text.replace('"l_knee"', f'"{long_name}"')
+        stored = changed(text.replace('"l_knee"', f'"{long_name}"'))
         path = os.path.join(tmp, "long_joint.urdf")
         open(path, "w").write(stored)
         locked_desc = os.path.join(tmp, "long_description.hpp")
@@ -133,7 +148,7 @@ with tempfile.TemporaryDirectory() as tmp:
         r = run(path, "--output", out + "n", "--namespace", "toro_like", "--description", locked_desc)
         report(r.returncode == 1 and f"joint '{long_name}': name longer than 47 characters" in r.stderr and
                not os.path.exists(out + "n"), f"TORO with a 60-character torque-controlled joint: {first_line(r.stderr)}")
-        unstored = text.replace('"imu_joint"', f'"{long_name}"')
+        unstored = changed(text.replace('"imu_joint"', f'"{long_name}"'))
         path = os.path.join(tmp, "long_fixed.urdf")
         open(path, "w").write(unstored)
         r = run(path, "--output", out + "f", "--namespace", "toro_like", "--description", toro_description)

@@ -93,9 +93,10 @@ struct ComFrameMatrices {
   MatrixRC<kNv, kNv> coriolis_matrix_com = MatrixRC<kNv, kNv>::Zero();  ///< eq. (1) C
 };
 
-/// M_c = T_c^T M T_c and C_c = T_c^T C T_c + T_c^T M dT_c/dt from data's M, C and T_c (after
-/// computeMassMatrix, computeCoriolisMatrix and computeComFrameKinematics of the same state;
-/// kKinematicsNotComputed, out untouched, otherwise).
+/// M_c = T_c^T M T_c and C_c = T_c^T C T_c + T_c^T M dT_c/dt from data's M, C and T_c. Needs
+/// computeMassMatrix and computeComFrameKinematics of the current FK (kKinematicsNotComputed,
+/// out untouched, otherwise) and computeCoriolisMatrix of the same state, which is not tracked:
+/// computeAllTerms runs all of them.
 template <int NJ, int NF>
 Status computeComFrameMatrices(const Data<NJ, NF>& data, ComFrameMatrices<NJ>& out) {
   if (!data.kinematics_valid || !data.composite_inertia_valid || !data.com_frame_valid)

@@ -192,6 +192,7 @@ ModelBuildResult buildModel(const RobotDescription& description, const UrdfView&
       if (std::strcmp(urdf.links[l].name, description.frame_names[f]) == 0) link = l;
     if (link < 0) {
       result.code = ModelBuildCode::kMissingFrame;
+      result.repaired_inertias = 0;  // nothing was built
       detail::setElement(result, "frame", description.frame_names[f]);
       return result;
     }
