@@ -154,12 +154,20 @@ Status computeComFrameDynamics(const Model<NJ, NF>& model, Data<NJ, NF>& data, F
   return s == Status::kOk ? computeComFrameMatrices(data, out) : s;
 }
 
-/// Eq. (2)'s J_i of frame f (6 x NJ): the joint columns of its Jacobian, the CoM Jacobian's
-/// subtracted from the linear rows (after computeFrameJacobians for f and computeCenterOfMass).
+/// Writes eq. (2)'s J_i of frame f (6 x NJ) into `out` (a 6 x NJ matrix or block, e.g. rows of
+/// [J; Z]): the joint columns of its Jacobian, the CoM Jacobian's subtracted from the linear rows
+/// (after computeFrameJacobians for f and computeCenterOfMass).
+template <int NJ, int NF, typename Out>
+void writeFrameJointJacobianCom(const Data<NJ, NF>& data, int f, Out&& out) {
+  out = data.frame_jacobian[static_cast<std::size_t>(f)].template rightCols<NJ>();
+  out.template topRows<3>() -= data.com_jacobian.template rightCols<NJ>();
+}
+
+/// Eq. (2)'s J_i of frame f as a matrix.
 template <int NJ, int NF>
 MatrixRC<6, NJ> frameJointJacobianCom(const Data<NJ, NF>& data, int f) {
-  MatrixRC<6, NJ> J = data.frame_jacobian[static_cast<std::size_t>(f)].template rightCols<NJ>();
-  J.template topRows<3>() -= data.com_jacobian.template rightCols<NJ>();
+  MatrixRC<6, NJ> J;
+  writeFrameJointJacobianCom(data, f, J);
   return J;
 }
 

@@ -54,11 +54,8 @@ class Feedforward {
   template <int NF>
   Status factor(const Data<NJ, NF>& data, const FeedforwardInput<NJ, NE>& in) {
     MatrixRC<NJ, NJ>& J_ext = lu_.input();
-    for (int i = 0; i < NE; ++i) {
-      const auto f = static_cast<std::size_t>(in.frames[static_cast<std::size_t>(i)]);
-      J_ext.template middleRows<6>(6 * i) = data.frame_jacobian[f].template rightCols<NJ>();
-      J_ext.template middleRows<3>(6 * i) -= data.com_jacobian.template rightCols<NJ>();
-    }
+    for (int i = 0; i < NE; ++i)
+      writeFrameJointJacobianCom(data, in.frames[static_cast<std::size_t>(i)], J_ext.template middleRows<6>(6 * i));
     for (int k = 0; k < kNz; ++k) {
       J_ext.row(6 * NE + k).setZero();
       J_ext(6 * NE + k, in.null_joints[static_cast<std::size_t>(k)]) = 1.0;
