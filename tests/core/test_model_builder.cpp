@@ -247,7 +247,8 @@ TEST_CASE("GIVEN names longer than a Name holds WHEN built THEN only the names t
     res = buildModel(long_base, base.view(), model);
     CHECK(res.code == ModelBuildCode::kNameTooLong);
     CHECK(std::string(res.element) == "link '" + long_name + "'");
-    UrdfView robot = Records{}.view();
+    const Records intact;  // named: the view points into its vectors
+    UrdfView robot = intact.view();
     robot.robot_name = long_name.c_str();
     res = buildModel(tl::kDescription, robot, model);
     CHECK(res.code == ModelBuildCode::kNameTooLong);
