@@ -84,15 +84,28 @@ void BM_MassMatrixCrba(benchmark::State& st) {
 }
 BENCHMARK(BM_MassMatrixCrba);
 
-void BM_CoriolisMatrix(benchmark::State& st) {
+void BM_CoriolisMatrix(benchmark::State& st) {  // analysis only: the step uses BM_CoriolisTimes
   Fixture& f = fixture(st);
   for (auto _ : st) {
-    benchmark::DoNotOptimize(wbc::computeCoriolisMatrix(f.model, f.data));
+    benchmark::DoNotOptimize(wbc::computeCoriolisMatrix(f.model, f.data, f.com.coriolis_matrix));
     benchmark::ClobberMemory();
   }
-  check(st, wbc::computeCoriolisMatrix(f.model, f.data));
+  check(st, wbc::computeCoriolisMatrix(f.model, f.data, f.com.coriolis_matrix));
 }
 BENCHMARK(BM_CoriolisMatrix);
+
+void BM_CoriolisTimes(benchmark::State& st) {  // C(q, v) u in O(n), what the step runs
+  Fixture& f = fixture(st);
+  const wbc::VectorN<6 + tl::kNumJoints> u = f.state.velocity();
+  wbc::VectorN<6 + tl::kNumJoints> Cu;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(wbc::coriolisTimes(f.model, f.data, u, Cu));
+    benchmark::DoNotOptimize(Cu.data());
+    benchmark::ClobberMemory();
+  }
+  check(st, wbc::coriolisTimes(f.model, f.data, u, Cu));
+}
+BENCHMARK(BM_CoriolisTimes);
 
 void BM_Gravity(benchmark::State& st) {
   Fixture& f = fixture(st);

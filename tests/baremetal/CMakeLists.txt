@@ -100,7 +100,7 @@ set_tests_properties(baremetal_controller PROPERTIES
 wbc_baremetal_image(wbc_baremetal_step_cost step_cost.cpp)
 target_link_libraries(wbc_baremetal_step_cost PRIVATE wbc_core)
 target_compile_definitions(wbc_baremetal_step_cost PRIVATE
-  WBC_M7_BALANCE_STEP_BUDGET=306000u WBC_M7_DUAL_ARM_STEP_BUDGET=324000u)
+  WBC_M7_BALANCE_STEP_BUDGET=267000u WBC_M7_DUAL_ARM_STEP_BUDGET=285000u)
 add_test(NAME baremetal_step_cost
   COMMAND ${CMAKE_COMMAND} -E env WBC_QEMU_ICOUNT=1
           ${WBC_BASH} ${WBC_BM_RUN_EXPECT} --pass "step cost: OK" "calibration: a loop of 400000 instructions reads 400000" --

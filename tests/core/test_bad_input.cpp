@@ -16,7 +16,6 @@ const double kInf = std::numeric_limits<double>::infinity();
 // Byte-compares the numeric results of two Data objects (untouched means bit-identical).
 bool sameResults(const tl::Data& a, const tl::Data& b) {
   return std::memcmp(&a.mass_matrix, &b.mass_matrix, sizeof(a.mass_matrix)) == 0 &&
-         std::memcmp(&a.coriolis_matrix, &b.coriolis_matrix, sizeof(a.coriolis_matrix)) == 0 &&
          std::memcmp(&a.gravity, &b.gravity, sizeof(a.gravity)) == 0 &&
          std::memcmp(&a.frame_jacobian, &b.frame_jacobian, sizeof(a.frame_jacobian)) == 0 &&
          std::memcmp(&a.X_world_frame, &b.X_world_frame, sizeof(a.X_world_frame)) == 0 &&
@@ -76,21 +75,31 @@ TEST_CASE("GIVEN misuse WHEN calling the algorithms THEN clear statuses") {
   MatrixRC<6, kNv> J;
   CHECK(computeFrameJacobian(toroModel(), data, -1, J, nullptr) == Status::kInvalidFrameIndex);
   CHECK(computeFrameJacobian(toroModel(), data, tl::kNumFrames, J, nullptr) == Status::kInvalidFrameIndex);
-  CHECK(computeCoriolisMatrix(toroModel(), data) == Status::kKinematicsNotComputed);  // needs CRBA first
+  static MatrixVV C;
+  C.setConstant(7.0);
+  CHECK(computeCoriolisMatrix(toroModel(), data, C) == Status::kKinematicsNotComputed);  // needs CRBA first
+  CHECK(C.isConstant(7.0));
   // M_c and C_c need the CoM-frame kinematics of the current FK: refused (and untouched) before.
   static ComMatrices com;
   com.mass_matrix_com.setConstant(7.0);
-  CHECK(computeComFrameMatrices(data, com) == Status::kKinematicsNotComputed);
+  com.coriolis_matrix.setConstant(7.0);
+  CHECK(computeComFrameMatrices(toroModel(), data, com) == Status::kKinematicsNotComputed);
+  CHECK(com.coriolis_matrix.isConstant(7.0));
   REQUIRE(computeAllTerms(toroModel(), data, s, com) == Status::kOk);
-  CHECK(computeComFrameMatrices(data, com) == Status::kOk);
-  // A new FK invalidates T_c: even with M and C recomputed (so that only T_c is stale), refused.
+  CHECK(computeComFrameMatrices(toroModel(), data, com) == Status::kOk);
+  // A new FK invalidates T_c: even with M recomputed (so that only T_c is stale), refused.
   REQUIRE(forwardKinematics(toroModel(), data, s) == Status::kOk);
   REQUIRE(computeMassMatrix(toroModel(), data) == Status::kOk);
-  REQUIRE(computeCoriolisMatrix(toroModel(), data) == Status::kOk);
+  REQUIRE(computeCoriolisMatrix(toroModel(), data, C) == Status::kOk);
   com.mass_matrix_com.setConstant(7.0);
-  CHECK(computeComFrameMatrices(data, com) == Status::kKinematicsNotComputed);
+  CHECK(computeComFrameMatrices(toroModel(), data, com) == Status::kKinematicsNotComputed);
   CHECK(com.mass_matrix_com.isConstant(7.0));
   REQUIRE(computeComFrameKinematics(toroModel(), data, tl::kEndEffectorFrames) == Status::kOk);
-  CHECK(computeComFrameMatrices(data, com) == Status::kOk);
+  CHECK(computeComFrameMatrices(toroModel(), data, com) == Status::kOk);
+  // C u needs the current FK only: refused on a Data that never ran it, out untouched.
+  static tl::Data fresh;
+  VectorV Cu = VectorV::Constant(7.0);
+  CHECK(coriolisTimes(toroModel(), fresh, VectorV(VectorV::Ones()), Cu) == Status::kKinematicsNotComputed);
+  CHECK(Cu.isConstant(7.0));
   CHECK(std::strlen(describe(Status::kNonFiniteInput)) > 0);
 }

@@ -114,7 +114,7 @@ TEST_CASE("GIVEN random states THEN M_c and C_c equal the dense products T_c^T M
     T_dot.topLeftCorner<6, 6>() = data.com_transform_A_dot;
     T_dot.topRightCorner<6, tl::kNumJoints>() = data.com_transform_B_dot;
     const MatrixVV Mc = T.transpose() * data.mass_matrix * T;
-    const MatrixVV Cc = T.transpose() * (data.coriolis_matrix * T + data.mass_matrix * T_dot);
+    const MatrixVV Cc = T.transpose() * (com.coriolis_matrix * T + data.mass_matrix * T_dot);
     CHECK(relativeError(com.mass_matrix_com, Mc) < 1e-12);
     CHECK(relativeError(com.coriolis_matrix_com, Cc) < 1e-12);
     // The identity the closed form uses: the base-linear rows of M are the linear momentum m J_com.

@@ -91,7 +91,7 @@ TEST_CASE("GIVEN random states, grasps, objects and desired object motions WHEN 
     in.acceleration_W[3] = aL + dL;
     Vector6 F_ff;
     VectorN<NJ> tau_ff;
-    if (ff.compute(d, in, F_ff, tau_ff) != Status::kOk) continue;
+    if (ff.compute(toroModel(), d, in, F_ff, tau_ff) != Status::kOk) continue;
     ObjectDynamics od;
     od.evaluate(obj, f.X_W_O.rotation);
     const Vector6 F_dyn = od.inertialWrench(ao, vo, f.object_twist_W.tail<3>());

@@ -28,17 +28,18 @@ TEST_CASE("GIVEN random states WHEN M is computed THEN it is symmetric positive 
 TEST_CASE("GIVEN random states WHEN Mdot is taken by finite differences THEN Mdot - 2C is skew-symmetric") {
   std::mt19937 rng(2);
   static tl::Data data, plus, minus;
+  static ComMatrices com;
   double worst = 0.0, worst_fd = 0.0;
   for (int i = 0; i < kSamples; ++i) {
     const tl::RobotState s = randomState(rng);
-    REQUIRE(computeAllTerms(toroModel(), data, s) == Status::kOk);
+    REQUIRE(computeAllTerms(toroModel(), data, s, com) == Status::kOk);
     evaluateAt(s, kStep, plus);
     evaluateAt(s, -kStep, minus);
     const MatrixVV M_dot = (plus.mass_matrix - minus.mass_matrix) / (2.0 * kStep);
-    const MatrixVV N = M_dot - 2.0 * data.coriolis_matrix;
+    const MatrixVV N = M_dot - 2.0 * com.coriolis_matrix;
     worst = std::max(worst, (N + N.transpose()).norm() / M_dot.norm());
     // And Mdot = C + C^T, the identity skew-symmetry stands on.
-    worst_fd = std::max(worst_fd, relativeError(data.coriolis_matrix + data.coriolis_matrix.transpose(), M_dot));
+    worst_fd = std::max(worst_fd, relativeError(com.coriolis_matrix + com.coriolis_matrix.transpose(), M_dot));
   }
   MESSAGE("max ||N + N^T|| / ||Mdot|| = " << worst << ", max rel ||C + C^T - Mdot|| = " << worst_fd);
   CHECK(worst < 1e-7);
@@ -50,15 +51,49 @@ TEST_CASE("GIVEN random states THEN C v is the Coriolis/centrifugal force: dT/dt
   // Christoffel-consistent C (skew-symmetry): check v^T C v against the finite-difference Mdot.
   std::mt19937 rng(3);
   static tl::Data data, plus, minus;
+  static ComMatrices com;
   for (int i = 0; i < kSamples; ++i) {
     const tl::RobotState s = randomState(rng);
-    REQUIRE(computeAllTerms(toroModel(), data, s) == Status::kOk);
+    REQUIRE(computeAllTerms(toroModel(), data, s, com) == Status::kOk);
     evaluateAt(s, kStep, plus);
     evaluateAt(s, -kStep, minus);
     const VectorV v = s.velocity();
     const double half_vMdotv = 0.5 * v.dot((plus.mass_matrix - minus.mass_matrix) * v) / (2.0 * kStep);
-    CHECK(v.dot(data.coriolis_matrix * v) == doctest::Approx(half_vMdotv).epsilon(1e-6));
+    CHECK(v.dot(com.coriolis_matrix * v) == doctest::Approx(half_vMdotv).epsilon(1e-6));
+    VectorV Cv;
+    REQUIRE(coriolisTimes(toroModel(), data, v, Cv) == Status::kOk);
+    CHECK(v.dot(Cv) == doctest::Approx(half_vMdotv).epsilon(1e-6));
   }
+}
+
+TEST_CASE("GIVEN random states and vectors u WHEN C u is formed in O(n) by coriolisTimes THEN it equals the matrix C times u") {
+  // Two derivations of one C: entries gathered by subtree sums (computeCoriolisMatrix) and the
+  // root-to-leaves velocity / leaves-to-root force recursion (coriolisTimes).
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  static tl::Data data;
+  static ComMatrices com;
+  double worst = 0.0;
+  for (int i = 0; i < kSamples; ++i) {
+    REQUIRE(computeAllTerms(toroModel(), data, randomState(rng), com) == Status::kOk);
+    for (int k = 0; k < 4; ++k) {
+      VectorV u;
+      for (int j = 0; j < kNv; ++j) u[j] = uni(rng);
+      VectorV Cu;
+      REQUIRE(coriolisTimes(toroModel(), data, u, Cu) == Status::kOk);
+      const VectorV ref = com.coriolis_matrix * u;
+      REQUIRE(ref.norm() > 1e-3);
+      worst = std::max(worst, relativeError(Cu, ref));
+    }
+    // Each unit vector picks one column: the product is C column by column.
+    for (int j = 0; j < kNv; j += 7) {
+      VectorV Cu;
+      REQUIRE(coriolisTimes(toroModel(), data, VectorV(VectorV::Unit(j)), Cu) == Status::kOk);
+      CHECK((Cu - com.coriolis_matrix.col(j)).norm() <= 1e-12 * (1.0 + com.coriolis_matrix.norm()));
+    }
+  }
+  MESSAGE("max rel ||coriolisTimes(u) - C u|| = " << worst);
+  CHECK(worst < 1e-12);
 }
 
 TEST_CASE("GIVEN random configurations THEN g is the gradient of the potential energy m g z_c") {
@@ -139,8 +174,12 @@ TEST_CASE("GIVEN a state at rest THEN C = 0 and the bias is gravity") {
   static tl::Data data;
   tl::RobotState s = randomState(rng);
   s.setVelocity(VectorV::Zero());
-  REQUIRE(computeAllTerms(toroModel(), data, s) == Status::kOk);
-  CHECK(data.coriolis_matrix.norm() == 0.0);
+  static ComMatrices com;
+  REQUIRE(computeAllTerms(toroModel(), data, s, com) == Status::kOk);
+  CHECK(com.coriolis_matrix.norm() == 0.0);
+  VectorV Cu = VectorV::Ones();
+  REQUIRE(coriolisTimes(toroModel(), data, VectorV(VectorV::Ones()), Cu) == Status::kOk);
+  CHECK(Cu.norm() == 0.0);
   CHECK(data.gravity[2] == doctest::Approx(76.4 * 9.81));
   CHECK(data.gravity[0] == doctest::Approx(0.0).scale(1.0));
 }

@@ -41,7 +41,7 @@ TEST_CASE("GIVEN random states and desired motions WHEN F_ff and tau_ff are comp
       }
     Vector6 F_ff;
     VectorN<NJ> tau_ff;
-    if (ff.compute(d, in, F_ff, tau_ff) != Status::kOk) continue;
+    if (ff.compute(toroModel(), d, in, F_ff, tau_ff) != Status::kOk) continue;
     ++checked;
 
     // Dense T = [[I, 0], [Ad_ext, J_ext]] and Tdot, eq. (3) completed by the null row.
@@ -88,7 +88,7 @@ TEST_CASE("GIVEN the robot at rest and zero desired motion WHEN the feedforward 
   in.null_joints = {tl::kTorsoYaw};
   Vector6 F;
   VectorN<tl::kNumJoints> tau;
-  REQUIRE(ff.compute(d, in, F, tau) == Status::kOk);
+  REQUIRE(ff.compute(toroModel(), d, in, F, tau) == Status::kOk);
   CHECK(F.norm() < 1e-12);
   CHECK(tau.norm() < 1e-12);
 }
@@ -104,7 +104,7 @@ TEST_CASE("GIVEN a null-space joint that does not complete J WHEN the feedforwar
   in.com_twist_W[0] = 1.0;
   Vector6 F = Vector6::Ones();
   VectorN<tl::kNumJoints> tau = VectorN<tl::kNumJoints>::Ones();
-  CHECK(ff.compute(d, in, F, tau) == Status::kSingular);
+  CHECK(ff.compute(toroModel(), d, in, F, tau) == Status::kSingular);
   CHECK(F.norm() == 0.0);
   CHECK(tau.norm() == 0.0);
 }
@@ -121,8 +121,9 @@ TEST_CASE("GIVEN random states WHEN M_c and C_c act through the T_c products THE
     VectorV x;
     for (int i = 0; i < kNv; ++i) x[i] = u(rng);
     const VectorV Mx = applyComTransformTransposed(plain, VectorV(plain.mass_matrix * applyComTransform(plain, x)));
-    const VectorV Cx = applyComTransformTransposed(
-        plain, VectorV(plain.coriolis_matrix * applyComTransform(plain, x) + plain.mass_matrix * applyComTransformDot(plain, x)));
+    VectorV Cu;  // the step's product C T_c x (coriolisTimes), never the matrix
+    REQUIRE(coriolisTimes(toroModel(), plain, VectorV(applyComTransform(plain, x)), Cu) == Status::kOk);
+    const VectorV Cx = applyComTransformTransposed(plain, VectorV(Cu + plain.mass_matrix * applyComTransformDot(plain, x)));
     CHECK(relativeError(Mx, VectorV(com.mass_matrix_com * x)) < 1e-12);
     CHECK(relativeError(Cx, VectorV(com.coriolis_matrix_com * x)) < 1e-12);
   }

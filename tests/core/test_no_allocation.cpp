@@ -52,7 +52,9 @@ TEST_CASE("GIVEN a built model WHEN every real-time dynamics entry point runs TH
   bad.joint_velocity_rad_s[4] = NAN;
   // Statuses are recorded inside the guarded region and checked after it, so that the test
   // framework's own bookkeeping cannot be counted.
-  constexpr int kCalls = 13;
+  static MatrixVV C;
+  static VectorV Cu;
+  constexpr int kCalls = 14;
   Status got[kCalls];
   const AllocationCounts c = countDuring([&] {
     for (int i = 0; i < 10; ++i) {
@@ -64,7 +66,8 @@ TEST_CASE("GIVEN a built model WHEN every real-time dynamics entry point runs TH
       got[n++] = computeFrameJacobian(model, data, tl::kLeftSole, J, &J_dot);
       got[n++] = computeCenterOfMass(model, data);
       got[n++] = computeMassMatrix(model, data);
-      got[n++] = computeCoriolisMatrix(model, data);
+      got[n++] = computeCoriolisMatrix(model, data, C);
+      got[n++] = coriolisTimes(model, data, s.velocity(), Cu);
       got[n++] = computeGravity(model, data);
       got[n++] = computeComFrameDynamics(model, data, tl::kEndEffectorFrames, com);
       got[n++] = computeAllTerms(model, data, s, com, tl::kEndEffectorFrames);

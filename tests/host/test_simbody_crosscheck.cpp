@@ -219,6 +219,7 @@ TEST_CASE("GIVEN 200 random configurations and velocities WHEN the core and Simb
           "frame poses, Jacobians, Jdot v, CoM, CoM Jacobian, M and C v + g agree to 1e-9") {
   const tl::Model& model = coreModel();
   static tl::Data data;
+  static wbc::ComFrameMatrices<tl::kNumJoints> com;  // the matrix C (analysis); the step uses C u
   SimbodyRobot& sim = simbodyRobot();
   std::mt19937_64 rng(kSeed);
   ErrorLog log;
@@ -231,7 +232,7 @@ TEST_CASE("GIVEN 200 random configurations and velocities WHEN the core and Simb
 
   for (int n = 0; n < kNumSamples; ++n) {
     const tl::RobotState s = randomState(rng, model);
-    REQUIRE(wbc::computeAllTerms(model, data, s) == wbc::Status::kOk);
+    REQUIRE(wbc::computeAllTerms(model, data, s, com) == wbc::Status::kOk);
     sim.setState(s);
     const Eigen::VectorXd v = s.velocity();
 
@@ -257,8 +258,11 @@ TEST_CASE("GIVEN 200 random configurations and velocities WHEN the core and Simb
     const Eigen::VectorXd g_sim = sim.gravityForces();
     const Eigen::VectorXd bias_sim = sim.biasForces();
     check("gravity g", relativeError(data.gravity, g_sim), n);
-    check("bias C v + g", relativeError(Eigen::VectorXd(data.coriolis_matrix * v + data.gravity), bias_sim), n);
-    check("C v", relativeError(Eigen::VectorXd(data.coriolis_matrix * v), Eigen::VectorXd(bias_sim - g_sim)), n);
+    check("bias C v + g", relativeError(Eigen::VectorXd(com.coriolis_matrix * v + data.gravity), bias_sim), n);
+    check("C v", relativeError(Eigen::VectorXd(com.coriolis_matrix * v), Eigen::VectorXd(bias_sim - g_sim)), n);
+    Eigen::Matrix<double, 6 + tl::kNumJoints, 1> Cv;  // the step's O(n) product
+    REQUIRE(wbc::coriolisTimes(model, data, s.velocity(), Cv) == wbc::Status::kOk);
+    check("C v (coriolisTimes)", relativeError(Eigen::VectorXd(Cv), Eigen::VectorXd(bias_sim - g_sim)), n);
   }
   log.report("Simbody cross-check, 200 random states");
 }

@@ -10,7 +10,8 @@
 /// Eq. (2): v_i = Ad_i v_c + J_i qdot with Ad_i = [[I, -[x_i - x_c]x], [0, I]] and J_i the joint
 /// columns of frame i's Jacobian with the CoM Jacobian subtracted from the linear rows.
 /// Needs forwardKinematics, the frame Jacobians of `frames`, computeCenterOfMass,
-/// computeMassMatrix, computeCoriolisMatrix and computeGravity. No allocation.
+/// computeMassMatrix and computeGravity. No allocation.
+#include "wbc/core/coriolis.hpp"
 #include "wbc/core/data.hpp"
 
 namespace wbc {
@@ -84,23 +85,25 @@ Status computeComFrameKinematics(const Model<NJ, NF>& model, Data<NJ, NF>& data,
   return Status::kOk;
 }
 
-/// Eq. (1)'s M_c and C_c as matrices, for analysis and tests (the control step never forms
-/// them). Not part of Data: 2 (6+NJ)^2 doubles the controller's state does without.
+/// The world-frame C(q, v) and eq. (1)'s M_c and C_c as matrices, for analysis and tests (the
+/// control step never forms them). Not part of Data: 3 (6+NJ)^2 doubles the controller's
+/// state does without.
 template <int NJ>
 struct ComFrameMatrices {
   static constexpr int kNv = 6 + NJ;
+  MatrixRC<kNv, kNv> coriolis_matrix = MatrixRC<kNv, kNv>::Zero();      ///< C of M vdot + C v + g (world frame)
   MatrixRC<kNv, kNv> mass_matrix_com = MatrixRC<kNv, kNv>::Zero();      ///< eq. (1) M
   MatrixRC<kNv, kNv> coriolis_matrix_com = MatrixRC<kNv, kNv>::Zero();  ///< eq. (1) C
 };
 
-/// M_c = T_c^T M T_c and C_c = T_c^T C T_c + T_c^T M dT_c/dt from data's M, C and T_c. Needs
-/// computeMassMatrix and computeComFrameKinematics of the current FK (kKinematicsNotComputed,
-/// out untouched, otherwise) and computeCoriolisMatrix of the same state, which is not tracked:
-/// computeAllTerms runs all of them.
+/// C (computeCoriolisMatrix), then M_c = T_c^T M T_c and C_c = T_c^T C T_c + T_c^T M dT_c/dt
+/// from data's M and T_c. Needs computeMassMatrix and computeComFrameKinematics of the current
+/// FK (kKinematicsNotComputed, out untouched, otherwise): computeAllTerms runs all of them.
 template <int NJ, int NF>
-Status computeComFrameMatrices(const Data<NJ, NF>& data, ComFrameMatrices<NJ>& out) {
+Status computeComFrameMatrices(const Model<NJ, NF>& model, const Data<NJ, NF>& data, ComFrameMatrices<NJ>& out) {
   if (!data.kinematics_valid || !data.composite_inertia_valid || !data.com_frame_valid)
     return Status::kKinematicsNotComputed;
+  (void)computeCoriolisMatrix(model, data, out.coriolis_matrix);  // cannot fail: its inputs were checked
   const Matrix6& A = data.com_transform_A;
   const Matrix3 R = A.template topRightCorner<3, 3>();
   const Matrix3 R_dot = data.com_transform_A_dot.template topRightCorner<3, 3>();
@@ -136,7 +139,7 @@ Status computeComFrameMatrices(const Data<NJ, NF>& data, ComFrameMatrices<NJ>& o
   // Only column operations (they vectorise on column-major storage).
   // C_c = T^T (C T + M dT/dt), with dT/dt = [[A_dot, B_dot], [0, 0]]: M dT = [0, M_:3 R_dot, -M_:3 J_dot].
   auto& Cc = out.coriolis_matrix_com;
-  Cc = data.coriolis_matrix;
+  Cc = out.coriolis_matrix;
   detail::multiplyComTransformRight<NJ>(Cc, R, J);
   const auto m0 = data.mass_matrix.col(0), m1 = data.mass_matrix.col(1), m2 = data.mass_matrix.col(2);
   for (int j = 0; j < 3; ++j) Cc.col(3 + j) += R_dot(0, j) * m0 + R_dot(1, j) * m1 + R_dot(2, j) * m2;
@@ -151,7 +154,7 @@ template <int NJ, int NF>
 Status computeComFrameDynamics(const Model<NJ, NF>& model, Data<NJ, NF>& data, FrameMask frames,
                                ComFrameMatrices<NJ>& out) {
   const Status s = computeComFrameKinematics(model, data, frames);
-  return s == Status::kOk ? computeComFrameMatrices(data, out) : s;
+  return s == Status::kOk ? computeComFrameMatrices(model, data, out) : s;
 }
 
 /// Writes eq. (2)'s J_i of frame f (6 x NJ) into `out` (a 6 x NJ matrix or block, e.g. rows of

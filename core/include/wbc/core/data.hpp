@@ -51,11 +51,9 @@ struct Data {
   // ---- joint-space dynamics  M(q) vdot + C(q, v) v + g(q) = (0, tau) + tau_ext ----------
   bool composite_inertia_valid = false;  ///< set by computeMassMatrix, cleared by forwardKinematics
   std::array<OriginInertia, kNumBodies> composite_inertia_O{};  ///< subtree spatial inertia
-  /// Subtree sums of the Coriolis factor B_i = [[0, P_i], [0, Q_i]] (coriolis.hpp).
-  std::array<Matrix3, kNumBodies> composite_coriolis_P{};
-  std::array<Matrix3, kNumBodies> composite_coriolis_Q{};
   MatrixRC<kNv, kNv> mass_matrix = MatrixRC<kNv, kNv>::Zero();
-  MatrixRC<kNv, kNv> coriolis_matrix = MatrixRC<kNv, kNv>::Zero();  ///< Christoffel-consistent
+  // C(q, v) is not held here: the step needs only products C u (coriolisTimes, coriolis.hpp);
+  // the matrix is formed for analysis into ComFrameMatrices (com_frame.hpp).
   VectorN<kNv> gravity = VectorN<kNv>::Zero();
 
   // ---- CoM-frame coordinates (v_c, qdot), paper eqs. (1)-(2) ---------------------------

@@ -516,7 +516,7 @@ class BalanceController {
     c.F_ff.setZero();
     c.tau_ff.setZero();
     if (c.ff_scale <= 0.0) return;
-    if (feedforward_.evaluate(data_, c.ff_in, c.F_ff, c.tau_ff) != Status::kOk) return;
+    if (feedforward_.evaluate(*model_, data_, c.ff_in, c.F_ff, c.tau_ff) != Status::kOk) return;
     c.tau_ff.noalias() += config_.joint_damping_Nms_rad.cwiseProduct(feedforward_.desiredJointVelocity());
     c.F_ff *= c.ff_scale;
     c.tau_ff *= c.ff_scale;

@@ -10,7 +10,8 @@
 ///        J_ext qddot^d = (vdot^d - Ad vdot_c^d - Addot v_c^d - Jdot qdot^d; 0)
 /// (using d/dt T^-1 = -T^-1 Tdot T^-1). Then Lambda vdot^d + mu v^d = T^-T b with
 ///   b = M_c a + C_c(q, qdot) u (eq. 1's CoM coordinates; C multiplies the DESIRED u), formed
-///     as T_c^T (M T_c a + C T_c u + M dT_c/dt u) from the world-frame M and C,
+///     as T_c^T (M T_c a + C T_c u + M dT_c/dt u) from the world-frame M and the product C T_c u
+///     (coriolisTimes, O(NJ): C is never formed),
 /// and because T^-T = [[I, -Ad_ext^T J_ext^-T], [0, J_ext^-T]]:
 ///   F_ff  = (Lambda_1 + Ad^T Lambda_2) vdot^d + (mu_1 + Ad^T mu_2) v^d = b_c   (first 6 rows),
 ///   tau_ff = J_ext^T (Lambda_2 vdot^d + mu_2 v^d)                          = b_q   (joint rows).
@@ -25,6 +26,7 @@
 #include <array>
 
 #include "wbc/core/com_frame.hpp"
+#include "wbc/core/coriolis.hpp"
 #include "wbc/core/data.hpp"
 #include "wbc/core/small_lu.hpp"
 #include "wbc/core/status.hpp"
@@ -66,7 +68,8 @@ class Feedforward {
   /// F_ff and tau_ff for the desired motion of `in`, after a successful factor() of the same
   /// frames; on an invalid factorisation both are 0 and the result is kSingular.
   template <int NF>
-  Status evaluate(const Data<NJ, NF>& data, const FeedforwardInput<NJ, NE>& in, Vector6& F_ff, VectorN<NJ>& tau_ff) {
+  Status evaluate(const Model<NJ, NF>& model, const Data<NJ, NF>& data, const FeedforwardInput<NJ, NE>& in, Vector6& F_ff,
+                  VectorN<NJ>& tau_ff) {
     if (!lu_.valid()) {
       F_ff.setZero();
       tau_ff.setZero();
@@ -95,13 +98,13 @@ class Feedforward {
     VectorN<6 + NJ> u, a;
     u << in.com_twist_W, qdot_d;
     a << in.com_acceleration_W, qddot_d;
-    // b = T^T (M T a + C T u + M Tdot u): products only, M_c and C_c are never formed.
+    // b = T^T (M T a + C T u + M Tdot u): products only, C, M_c and C_c are never formed.
     const VectorN<6 + NJ> Ta = applyComTransform(data, a);
     const VectorN<6 + NJ> Tu = applyComTransform(data, u);
     VectorN<6 + NJ> Ta_plus = Ta + applyComTransformDot(data, u);
     VectorN<6 + NJ> inner;
-    inner.noalias() = data.mass_matrix * Ta_plus;
-    inner.noalias() += data.coriolis_matrix * Tu;
+    (void)coriolisTimes(model, data, Tu, inner);  // C T u; data's kinematics were checked by factor()
+    inner.noalias() += data.mass_matrix * Ta_plus;
     const VectorN<6 + NJ> b = applyComTransformTransposed(data, inner);
     F_ff = b.template head<6>();
     tau_ff = b.template tail<NJ>();
@@ -110,9 +113,10 @@ class Feedforward {
 
   /// factor() and evaluate() in one. Needs computeAllTerms (with the task frames). On kSingular, F_ff = 0 and tau_ff = 0.
   template <int NF>
-  Status compute(const Data<NJ, NF>& data, const FeedforwardInput<NJ, NE>& in, Vector6& F_ff, VectorN<NJ>& tau_ff) {
+  Status compute(const Model<NJ, NF>& model, const Data<NJ, NF>& data, const FeedforwardInput<NJ, NE>& in, Vector6& F_ff,
+                 VectorN<NJ>& tau_ff) {
     (void)factor(data, in);
-    return evaluate(data, in, F_ff, tau_ff);
+    return evaluate(model, data, in, F_ff, tau_ff);
   }
 
   /// qdot^d of the last evaluate(): the joint rates of the desired motion (T^-1 v^d), e.g.
