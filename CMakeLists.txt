@@ -22,6 +22,10 @@ option(WBC_BUILD_DRIVERS "Build drivers/, their tests and fuzz corpus replay (Li
 option(WBC_BUILD_SIM "Build host-sim/, tools/ and tests/host (host only)" ON)
 
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
+include(GNUInstallDirs)
+# wbc_generate_robot_header(): URDF -> generated model header (also installed, docs/install.md).
+set(WBC_URDF_TO_HEADER ${PROJECT_SOURCE_DIR}/tools/urdf_to_header.py)
+include(${PROJECT_SOURCE_DIR}/cmake/WbcRobot.cmake)
 
 # Header-only third-party code lives in the host's /usr/include. A cross compiler must not
 # see the host's /usr/include (it holds x86 glibc headers), so expose only Eigen and doctest
@@ -46,6 +50,9 @@ set(WBC_CORE_FLAGS
   -Wall -Wextra -Wconversion -Wdouble-promotion -Wshadow -Werror)
 
 add_subdirectory(core)
+# Install rules and find_package(wbc) config (cmake/WbcPackage.cmake); the targets of hal/ and
+# drivers/, added below, join the export set there.
+include(${PROJECT_SOURCE_DIR}/cmake/WbcPackage.cmake)
 
 enable_testing()
 if(WBC_BAREMETAL)
@@ -71,5 +78,8 @@ if(NOT CMAKE_CROSSCOMPILING)
   endif()
   if(WBC_BUILD_BENCHMARKS)
     add_subdirectory(bench)
+  endif()
+  if(NOT WBC_SANITIZE)
+    add_subdirectory(tests/package)  # cmake --install + a find_package(wbc) consumer (ctest -L package)
   endif()
 endif()

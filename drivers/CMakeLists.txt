@@ -5,8 +5,13 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/protocol_sources.cmake)
 
 # The pure part (no sockets): also compiled into the fuzz targets (fuzz/).
 add_library(wbc_can_protocol STATIC ${WBC_CAN_PROTOCOL_SOURCES})
-target_include_directories(wbc_can_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-                                                   ${PROJECT_SOURCE_DIR}/hal/include)
+add_library(wbc::can_protocol ALIAS wbc_can_protocol)
+set_target_properties(wbc_can_protocol PROPERTIES EXPORT_NAME can_protocol)
+# The codec uses the HAL's headers (types only), not the HAL library.
+target_include_directories(wbc_can_protocol PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/hal/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(wbc_can_protocol PUBLIC wbc_core)
 target_compile_options(wbc_can_protocol PRIVATE ${WBC_CORE_FLAGS})
 
@@ -16,7 +21,11 @@ add_library(wbc_drivers STATIC
   src/bus_restarter.cpp
   src/lockstep_clock.cpp
   src/joint_emulator.cpp)
-target_include_directories(wbc_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+add_library(wbc::drivers ALIAS wbc_drivers)
+set_target_properties(wbc_drivers PROPERTIES EXPORT_NAME drivers)
+target_include_directories(wbc_drivers PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 find_package(Threads REQUIRED)
 target_link_libraries(wbc_drivers PUBLIC wbc_can_protocol wbc_hal Threads::Threads)
 target_compile_options(wbc_drivers PRIVATE ${WBC_CORE_FLAGS})
@@ -36,3 +45,10 @@ target_compile_options(wbc_joint_emulator PRIVATE ${WBC_CORE_FLAGS})
 add_executable(wbc_can_broker apps/wbc_can_broker.cpp)
 target_link_libraries(wbc_can_broker PRIVATE wbc_drivers)
 target_compile_options(wbc_can_broker PRIVATE ${WBC_CORE_FLAGS})
+
+# Installed: the two libraries with their headers, and the three programs.
+install(TARGETS wbc_can_protocol wbc_drivers EXPORT wbcTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS wbc_board wbc_joint_emulator wbc_can_broker
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

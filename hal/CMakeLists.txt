@@ -6,8 +6,16 @@ add_library(wbc_hal STATIC
   src/lifecycle.cpp
   src/clock_linux.cpp
   src/rt_loop.cpp)
-target_include_directories(wbc_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+add_library(wbc::hal ALIAS wbc_hal)
+set_target_properties(wbc_hal PROPERTIES EXPORT_NAME hal)
+target_include_directories(wbc_hal PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(wbc_hal PUBLIC wbc_core)
 find_package(Threads REQUIRED)
 target_link_libraries(wbc_hal PUBLIC Threads::Threads)
 target_compile_options(wbc_hal PRIVATE ${WBC_CORE_FLAGS})
+
+install(TARGETS wbc_hal EXPORT wbcTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

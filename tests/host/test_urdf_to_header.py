@@ -3,7 +3,7 @@
 the element and a non-zero exit, writes nothing then, and accepts the good ones; a URDF of another
 robot than the description, a bad namespace and an unwritable output are refused too; and a
 failing run stops a CMake build. Run by ctest:
-  test_urdf_to_header.py GENERATOR BAD_URDF_DIR TORO_URDF [TORO_DESCRIPTION CORE_CMAKELISTS]"""
+  test_urdf_to_header.py GENERATOR BAD_URDF_DIR TORO_URDF [TORO_DESCRIPTION CORE_CMAKELISTS ROBOT_MODULE]"""
 import os
 import shutil
 import subprocess
@@ -13,6 +13,7 @@ import tempfile
 gen, bad_dir, toro = (os.path.abspath(a) for a in sys.argv[1:4])
 toro_description = os.path.abspath(sys.argv[4]) if len(sys.argv) > 4 else None
 core_cmakelists = sys.argv[5] if len(sys.argv) > 5 else None
+robot_module = sys.argv[6] if len(sys.argv) > 6 else None  # cmake/WbcRobot.cmake
 mini_description = os.path.join(bad_dir, "mini_description.hpp")
 
 # file -> (exit status, text the message must contain)
@@ -209,9 +210,13 @@ add_custom_target(gen ALL DEPENDS ${{CMAKE_BINARY_DIR}}/gen.hpp)
     else:
         print("SKIP the CMake build check (no cmake/ninja on PATH)")
     if core_cmakelists:
+        # core/CMakeLists.txt calls wbc_generate_robot_header (cmake/WbcRobot.cmake) with a
+        # DESCRIPTION, which the function passes to the generator as --description.
         rule = open(core_cmakelists).read()
-        report("urdf_to_header.py" in rule and "--description" in rule,
-               "core/CMakeLists.txt runs the generator with --description")
+        module = open(robot_module).read() if robot_module else ""
+        report("wbc_generate_robot_header(" in rule and "DESCRIPTION" in rule and
+               "urdf_to_header" in module and "--description" in module,
+               "core/CMakeLists.txt runs the generator with --description (wbc_generate_robot_header)")
 
 print(f"{passed} passed, {failures} failed")
 sys.exit(1 if failures else 0)

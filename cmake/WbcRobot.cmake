@@ -1,0 +1,104 @@
+# wbc_generate_robot_header(): a robot's model header, generated at build time from its URDF by
+# urdf_to_header.py, on a target's include path. The board has no file system and no XML parser,
+# so the URDF is compiled in (docs/dynamics.md); the generator stops the build on a bad URDF.
+#
+#   wbc_generate_robot_header(TARGET <target> URDF <file.urdf> NAMESPACE <stem>
+#                             [DESCRIPTION <robot.hpp>]
+#                             [INERTIA_POLICY reject|nearest-valid]
+#                             [OUTPUT_DIR <dir>]
+#                             [SCOPE PRIVATE|PUBLIC|INTERFACE])
+#
+#   TARGET          gets the header as a source (so it is generated before the target compiles)
+#                   and <dir> on its include path. The header includes wbc/core/...: the target
+#                   must link wbc::core.
+#   URDF            the model; a relative path is relative to CMAKE_CURRENT_SOURCE_DIR.
+#   NAMESPACE       identifier stem: writes <dir>/wbc/generated/<stem>_urdf.hpp, whose
+#                   namespace wbc::generated holds k<Stem>Urdf, k<Stem>MovableJointCount and
+#                   k<Stem>InertiaPolicy (e.g. toro_like: kToroLikeUrdf).
+#   DESCRIPTION     a robot-description header (like wbc/robots/toro_like.hpp) the URDF must match.
+#   INERTIA_POLICY  what to do with an inertia that breaks the triangle inequality (default reject).
+#   OUTPUT_DIR      default ${CMAKE_CURRENT_BINARY_DIR}/<target>_generated.
+#   SCOPE           of the include directory (default PRIVATE; it is a build-tree path, wrapped in
+#                   $<BUILD_INTERFACE:...>, so an exported target does not carry it).
+#
+# Included by the wbc build (with WBC_URDF_TO_HEADER = tools/urdf_to_header.py) and by the
+# installed wbcConfig.cmake (with the installed copy of the script).
+include_guard(GLOBAL)
+
+if(NOT DEFINED WBC_URDF_TO_HEADER OR NOT EXISTS "${WBC_URDF_TO_HEADER}")
+  message(FATAL_ERROR "WbcRobot.cmake: WBC_URDF_TO_HEADER must name urdf_to_header.py "
+                      "(is '${WBC_URDF_TO_HEADER}')")
+endif()
+if(NOT Python3_EXECUTABLE)
+  find_package(Python3 COMPONENTS Interpreter QUIET)
+endif()
+# Kept globally: the function may be called from any directory of the project.
+set_property(GLOBAL PROPERTY WBC_URDF_TO_HEADER "${WBC_URDF_TO_HEADER}")
+set_property(GLOBAL PROPERTY WBC_PYTHON3_EXECUTABLE "${Python3_EXECUTABLE}")
+
+function(wbc_generate_robot_header)
+  cmake_parse_arguments(PARSE_ARGV 0 arg ""
+                        "TARGET;URDF;NAMESPACE;DESCRIPTION;INERTIA_POLICY;OUTPUT_DIR;SCOPE" "")
+  if(arg_UNPARSED_ARGUMENTS)
+    message(FATAL_ERROR "wbc_generate_robot_header: unknown arguments: ${arg_UNPARSED_ARGUMENTS}")
+  endif()
+  foreach(required TARGET URDF NAMESPACE)
+    if(NOT arg_${required})
+      message(FATAL_ERROR "wbc_generate_robot_header: ${required} is required")
+    endif()
+  endforeach()
+  if(NOT TARGET ${arg_TARGET})
+    message(FATAL_ERROR "wbc_generate_robot_header: '${arg_TARGET}' is not a target")
+  endif()
+  get_property(script GLOBAL PROPERTY WBC_URDF_TO_HEADER)
+  get_property(python GLOBAL PROPERTY WBC_PYTHON3_EXECUTABLE)
+  if(NOT python)
+    message(FATAL_ERROR "wbc_generate_robot_header: no Python 3 interpreter found "
+                        "(find_package(Python3 COMPONENTS Interpreter))")
+  endif()
+
+  get_filename_component(urdf "${arg_URDF}" ABSOLUTE BASE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+  if(NOT EXISTS "${urdf}")
+    message(FATAL_ERROR "wbc_generate_robot_header: URDF '${urdf}' not found")
+  endif()
+  set(out_dir "${CMAKE_CURRENT_BINARY_DIR}/${arg_TARGET}_generated")
+  if(arg_OUTPUT_DIR)
+    get_filename_component(out_dir "${arg_OUTPUT_DIR}" ABSOLUTE BASE_DIR "${CMAKE_CURRENT_BINARY_DIR}")
+  endif()
+  set(scope PRIVATE)
+  if(arg_SCOPE)
+    if(NOT arg_SCOPE MATCHES "^(PRIVATE|PUBLIC|INTERFACE)$")
+      message(FATAL_ERROR "wbc_generate_robot_header: SCOPE '${arg_SCOPE}': PRIVATE, PUBLIC or INTERFACE")
+    endif()
+    set(scope ${arg_SCOPE})
+  endif()
+
+  set(header "${out_dir}/wbc/generated/${arg_NAMESPACE}_urdf.hpp")
+  set(options --namespace ${arg_NAMESPACE})
+  set(depends "${urdf}" "${script}")
+  if(arg_DESCRIPTION)
+    get_filename_component(description "${arg_DESCRIPTION}" ABSOLUTE BASE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+    if(NOT EXISTS "${description}")
+      message(FATAL_ERROR "wbc_generate_robot_header: DESCRIPTION '${description}' not found")
+    endif()
+    list(APPEND options --description "${description}")
+    list(APPEND depends "${description}")
+  endif()
+  if(arg_INERTIA_POLICY)
+    if(NOT arg_INERTIA_POLICY MATCHES "^(reject|nearest-valid)$")
+      message(FATAL_ERROR "wbc_generate_robot_header: INERTIA_POLICY '${arg_INERTIA_POLICY}': "
+                          "reject or nearest-valid")
+    endif()
+    list(APPEND options --inertia-policy ${arg_INERTIA_POLICY})
+  endif()
+
+  get_filename_component(urdf_name "${urdf}" NAME)
+  add_custom_command(
+    OUTPUT "${header}"
+    COMMAND "${python}" "${script}" "${urdf}" --output "${header}" ${options}
+    DEPENDS ${depends}
+    COMMENT "Generating wbc/generated/${arg_NAMESPACE}_urdf.hpp from ${urdf_name}"
+    VERBATIM)
+  target_sources(${arg_TARGET} PRIVATE "${header}")
+  target_include_directories(${arg_TARGET} ${scope} "$<BUILD_INTERFACE:${out_dir}>")
+endfunction()
