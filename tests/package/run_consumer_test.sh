@@ -70,6 +70,8 @@ leaks=0
 # (both the physical paths and the paths as given, in case a symlink is on the way)
 for needle in "$source_dir" "$build_dir" "$(cd "$source_dir_arg" && pwd)" "$(cd "$build_dir_arg" && pwd)" \
               third_party_include; do
+  case " ${searched[*]-} " in *" $needle "*) continue ;; esac  # the same path twice: once
+  searched+=("$needle")
   if hits=$(grep -lF -- "$needle" "${interface_files[@]}"); then
     echo "the installed package names '$needle' in:" >&2
     sed 's/^/  /' <<<"$hits" >&2
