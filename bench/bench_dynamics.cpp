@@ -140,7 +140,8 @@ void BM_ComFrameTransform(benchmark::State& st) {
 BENCHMARK(BM_ComFrameTransform);
 
 // One control step's dynamics: FK, 4 frame Jacobians + Jdot, CoM + Jacobian + derivative,
-// M, C, g and the CoM-frame kinematics (computeAllTerms, without M_c and C_c).
+// M, g and the CoM-frame kinematics (computeAllTerms; C, M_c and C_c are not formed: the step
+// uses the product C u, BM_CoriolisTimes).
 void BM_WholeDynamicsUpdate(benchmark::State& st) {
   Fixture& f = fixture(st);
   for (auto _ : st) {

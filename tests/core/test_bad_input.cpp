@@ -61,6 +61,9 @@ TEST_CASE("GIVEN a non-finite or invalid state WHEN computeAllTerms runs THEN it
     // Dependent algorithms refuse to run on rejected kinematics instead of using stale data.
     CHECK(computeMassMatrix(toroModel(), data) == Status::kKinematicsNotComputed);
     CHECK(computeCenterOfMass(toroModel(), data) == Status::kKinematicsNotComputed);
+    VectorV Cu = VectorV::Constant(7.0);
+    CHECK(coriolisTimes(toroModel(), data, good.velocity(), Cu) == Status::kKinematicsNotComputed);
+    CHECK(Cu.isConstant(7.0));
     CHECK(sameResults(data, before));
   }
 }
@@ -90,7 +93,7 @@ TEST_CASE("GIVEN misuse WHEN calling the algorithms THEN clear statuses") {
   // A new FK invalidates T_c: even with M recomputed (so that only T_c is stale), refused.
   REQUIRE(forwardKinematics(toroModel(), data, s) == Status::kOk);
   REQUIRE(computeMassMatrix(toroModel(), data) == Status::kOk);
-  REQUIRE(computeCoriolisMatrix(toroModel(), data, C) == Status::kOk);
+  CHECK(computeCoriolisMatrix(toroModel(), data, C) == Status::kOk);  // FK and M suffice for C
   com.mass_matrix_com.setConstant(7.0);
   CHECK(computeComFrameMatrices(toroModel(), data, com) == Status::kKinematicsNotComputed);
   CHECK(com.mass_matrix_com.isConstant(7.0));

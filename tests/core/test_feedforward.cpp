@@ -1,5 +1,6 @@
 // Feedforward (eqs. 3, 4, 12, 13): the controller's T^-1 solves against Lambda and mu formed
 // densely from their definitions, Lambda = T^-T M T^-1, mu = T^-T (C T^-1 + M d/dt T^-1).
+#include <limits>
 #include <random>
 
 #include <Eigen/LU>
@@ -150,4 +151,32 @@ TEST_CASE("GIVEN random and singular matrices WHEN factored by SmallLu THEN solv
   bad(2, 2) = std::nan("");
   CHECK_FALSE(lu.factor(bad));
   CHECK_FALSE(lu.factor(MatrixRC<25, 25>::Zero()));
+}
+
+TEST_CASE("GIVEN a Data without a current computeAllTerms WHEN the feedforward is computed THEN kKinematicsNotComputed and zero output") {
+  static tl::Data d;  // never computed
+  static Feedforward<tl::kNumJoints, 4> ff;
+  FeedforwardInput<tl::kNumJoints, 4> in;
+  in.frames = {tl::kLeftSole, tl::kRightSole, tl::kRightHandTcp, tl::kLeftHandTcp};
+  in.null_joints = {tl::kTorsoYaw};
+  in.com_acceleration_W[0] = 1.0;  // F_ff = m xddot_c^d: non-zero at rest
+  Vector6 F = Vector6::Ones();
+  VectorN<tl::kNumJoints> tau = VectorN<tl::kNumJoints>::Ones();
+  CHECK(ff.compute(toroModel(), d, in, F, tau) == Status::kKinematicsNotComputed);
+  CHECK(F.norm() == 0.0);
+  CHECK(tau.norm() == 0.0);
+  // A good evaluation, then a rejected FK on the same Data: refused again, not the old result.
+  REQUIRE(computeAllTerms(toroModel(), d, standingState()) == Status::kOk);
+  REQUIRE(ff.compute(toroModel(), d, in, F, tau) == Status::kOk);
+  REQUIRE(F.norm() > 0.0);
+  tl::RobotState bad = standingState();
+  bad.joint_position_rad[3] = std::numeric_limits<double>::quiet_NaN();
+  REQUIRE(forwardKinematics(toroModel(), d, bad) != Status::kOk);
+  CHECK(ff.evaluate(toroModel(), d, in, F, tau) == Status::kKinematicsNotComputed);  // the LU of before, stale data
+  CHECK(F.norm() == 0.0);
+  CHECK(tau.norm() == 0.0);
+  CHECK(ff.factor(d, in) == Status::kKinematicsNotComputed);
+  REQUIRE(computeAllTerms(toroModel(), d, standingState()) == Status::kOk);
+  CHECK(ff.evaluate(toroModel(), d, in, F, tau) == Status::kSingular);  // the refused factor() left no LU
+  CHECK(ff.compute(toroModel(), d, in, F, tau) == Status::kOk);
 }

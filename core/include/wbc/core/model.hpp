@@ -49,7 +49,7 @@ struct Model {
   Name robot_name;
   double total_mass_kg = 0.0;
 
-  std::array<int, kNumBodies> parent{};       ///< parent body; parent[0] = -1
+  std::array<int, kNumBodies> parent{};       ///< parent body; parent[0] = -1, parent[b] < b (buildModel orders the tree; every recursion relies on it)
   std::array<int, kNumBodies> depth{};        ///< number of joints between the base and the body
   std::array<Pose, kNumBodies> X_parent_joint{};  ///< joint frame in the parent body frame (q = 0)
   std::array<Vector3, kNumBodies> joint_axis{};   ///< unit axis in the body frame (bodies >= 1)

@@ -52,10 +52,12 @@ class Feedforward {
 
   /// Stage "transforms" of the control step: builds J_ext = [J; Z] for the task frames of `in`
   /// (the J_i of eq. 2, written straight into the LU's storage) and factors it; the LU serves
-  /// both solves of evaluate(). kSingular if a pivot vanishes.
+  /// both solves of evaluate(). kSingular if a pivot vanishes; kKinematicsNotComputed if data
+  /// does not hold a current computeAllTerms (the factorisation is then invalid).
   template <int NF>
   Status factor(const Data<NJ, NF>& data, const FeedforwardInput<NJ, NE>& in) {
-    MatrixRC<NJ, NJ>& J_ext = lu_.input();
+    MatrixRC<NJ, NJ>& J_ext = lu_.input();  // invalidates the last factorisation
+    if (!current(data)) return Status::kKinematicsNotComputed;
     for (int i = 0; i < NE; ++i)
       writeFrameJointJacobianCom(data, in.frames[static_cast<std::size_t>(i)], J_ext.template middleRows<6>(6 * i));
     for (int k = 0; k < kNz; ++k) {
@@ -66,15 +68,17 @@ class Feedforward {
   }
 
   /// F_ff and tau_ff for the desired motion of `in`, after a successful factor() of the same
-  /// frames; on an invalid factorisation both are 0 and the result is kSingular.
+  /// frames. Both are 0 on an error: kKinematicsNotComputed if data does not hold a current
+  /// computeAllTerms, kSingular on an invalid factorisation.
   template <int NF>
   Status evaluate(const Model<NJ, NF>& model, const Data<NJ, NF>& data, const FeedforwardInput<NJ, NE>& in, Vector6& F_ff,
                   VectorN<NJ>& tau_ff) {
-    if (!lu_.valid()) {
+    const Status usable = !current(data) ? Status::kKinematicsNotComputed : (lu_.valid() ? Status::kOk : Status::kSingular);
+    if (usable != Status::kOk) {
       F_ff.setZero();
       tau_ff.setZero();
       qdot_d_.setZero();
-      return Status::kSingular;
+      return usable;
     }
     VectorN<NJ> rhs = VectorN<NJ>::Zero();
     for (int i = 0; i < NE; ++i) {
@@ -103,7 +107,7 @@ class Feedforward {
     const VectorN<6 + NJ> Tu = applyComTransform(data, u);
     VectorN<6 + NJ> Ta_plus = Ta + applyComTransformDot(data, u);
     VectorN<6 + NJ> inner;
-    (void)coriolisTimes(model, data, Tu, inner);  // C T u; data's kinematics were checked by factor()
+    (void)coriolisTimes(model, data, Tu, inner);  // C T u; cannot fail: current(data) was checked above
     inner.noalias() += data.mass_matrix * Ta_plus;
     const VectorN<6 + NJ> b = applyComTransformTransposed(data, inner);
     F_ff = b.template head<6>();
@@ -111,7 +115,7 @@ class Feedforward {
     return Status::kOk;
   }
 
-  /// factor() and evaluate() in one. Needs computeAllTerms (with the task frames). On kSingular, F_ff = 0 and tau_ff = 0.
+  /// factor() and evaluate() in one. Needs computeAllTerms (with the task frames). On an error, F_ff = 0 and tau_ff = 0.
   template <int NF>
   Status compute(const Model<NJ, NF>& model, const Data<NJ, NF>& data, const FeedforwardInput<NJ, NE>& in, Vector6& F_ff,
                  VectorN<NJ>& tau_ff) {
@@ -122,6 +126,12 @@ class Feedforward {
   /// qdot^d of the last evaluate(): the joint rates of the desired motion (T^-1 v^d), e.g.
   /// for the drive-damping compensation of the controller.
   const VectorN<NJ>& desiredJointVelocity() const { return qdot_d_; }
+
+  /// FK, M (CRBA) and the CoM-frame kinematics of one state: what factor() and evaluate() read.
+  template <int NF>
+  static bool current(const Data<NJ, NF>& data) {
+    return data.kinematics_valid && data.composite_inertia_valid && data.com_frame_valid;
+  }
   /// How far [J; Z] was from singular at the last compute (SmallLu::minPivotRatio).
   double pivotRatio() const { return lu_.minPivotRatio(); }
 
