@@ -16,10 +16,13 @@
 namespace wbc {
 namespace detail {
 
-/// B_i = [[0, P], [0, Q]] of one body from its mass properties and velocity in W.
-inline void bodyCoriolisFactor(const BodyInertia& in, const Vector3& w, const Vector3& origin, const Vector3& origin_velocity,
-                               Matrix3& P, Matrix3& Q) {
-  const Vector3 c_dot = origin_velocity + w.cross(in.com - origin);
+/// B_i = [[0, P], [0, Q]] of body b from its mass properties and velocity in W (its cdot and n
+/// are also formed by bodyInertiaAndCoriolisTimes, which the step runs and keeps inline).
+template <int NJ, int NF>
+void bodyCoriolisFactor(const Data<NJ, NF>& data, std::size_t b, Matrix3& P, Matrix3& Q) {
+  const BodyInertia& in = data.inertia_W[b];
+  const Vector3& w = data.angular_velocity_W[b];
+  const Vector3 c_dot = data.origin_velocity_W[b] + w.cross(in.com - data.X_world_body[b].translation);
   const Vector3 n = in.mass_kg * in.com.cross(c_dot) + in.inertia_com * w;
   P = -in.mass_kg * skew(c_dot);
   // [w]x I_c - I_c [w]x = X + X^T with X = [w]x I_c, and
@@ -31,12 +34,6 @@ inline void bodyCoriolisFactor(const BodyInertia& in, const Vector3& w, const Ve
   Q.diagonal().array() += 2.0 * in.mass_kg * in.com.dot(c_dot);
   Q -= skew(n);
   Q *= 0.5;
-}
-
-template <int NJ, int NF>
-void bodyCoriolisFactor(const Data<NJ, NF>& data, std::size_t b, Matrix3& P, Matrix3& Q) {
-  bodyCoriolisFactor(data.inertia_W[b], data.angular_velocity_W[b], data.X_world_body[b].translation,
-                     data.origin_velocity_W[b], P, Q);
 }
 
 /// f = I_i A + B_i W of one body (A, W motion vectors at the origin), without forming I_i or
