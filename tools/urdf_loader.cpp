@@ -227,6 +227,7 @@ UrdfRecords readUrdfString(const std::string& xml, const std::string& source, In
       rec.box_size[0] = box.dim.x;
       rec.box_size[1] = box.dim.y;
       rec.box_size[2] = box.dim.z;
+      rec.box_origin = toOrigin(link->collision->origin);
     }
     r.links_.push_back(rec);
   }

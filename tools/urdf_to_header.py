@@ -176,7 +176,10 @@ def parse(path, repair_inertia=False):
         if collision is not None:
             box = collision.find("geometry/box")
             if box is not None:
-                rec["box"] = numbers(box.get("size"), 3, f"{where}: <collision box size>")
+                size = numbers(box.get("size"), 3, f"{where}: <collision box size>")
+                if min(size) < 0.0:
+                    raise UrdfError(f"{where}: <collision box size> '{box.get('size')}': a negative side")
+                rec["box"] = (size, origin(collision, where, "collision "))
         links.append(rec)
 
     for j in root.findall("joint"):
@@ -273,7 +276,56 @@ def read_description(path):
     base = re.search(r'RobotDescription\s+kDescription\s*\{\s*"([^"]*)"', text)
     if base is None or not joints or not frames:
         raise UrdfError(f"robot description {path}: cannot read kDescription / kJointNames / kFrameNames")
-    return base.group(1), joints, locked, frames
+    definitions = read_frame_definitions(array("kFrameDefinitions"), path) if "kFrameDefinitions" in text else []
+    return base.group(1), joints, locked, frames, definitions
+
+
+def read_frame_definitions(body, path):
+    """kFrameDefinitions[] entries {"name", "link", {x, y, z}, {r, p, y}, length, width}, with
+    plain decimal numbers (what the generator can check; anything else stops the build)."""
+    entry = re.compile(r'\{\s*"([^"]*)"\s*,\s*"([^"]*)"\s*,\s*\{([^{}]*)\}\s*,\s*\{([^{}]*)\}\s*,'
+                       r'\s*([^,{}]+?)\s*,\s*([^,{}]+?)\s*\}')
+    definitions = []
+    for m in entry.finditer(body):
+        name, where = m.group(1), f"robot description {os.path.basename(path)}: frame definition '{m.group(1)}'"
+        try:
+            xyz = [float(v) for v in m.group(3).split(",")]
+            rpy = [float(v) for v in m.group(4).split(",")]
+            length, width = float(m.group(5)), float(m.group(6))
+        except ValueError:
+            raise UrdfError(f"{where}: cannot read its numbers (plain decimal numbers only)")
+        if len(xyz) != 3 or len(rpy) != 3:
+            raise UrdfError(f"{where}: xyz and rpy need 3 numbers each")
+        definitions.append({"name": name, "link": m.group(2), "xyz": xyz, "rpy": rpy, "rectangle": (length, width)})
+    if entry.sub("", body).strip(" \t\n,"):
+        raise UrdfError(f"robot description {path}: cannot read every kFrameDefinitions entry "
+                        f'(expected {{"name", "link", {{x, y, z}}, {{r, p, y}}, length, width}})')
+    return definitions
+
+
+def check_frames(robot, link_names, frames, definitions, where):
+    """Each frame is a URDF link or defined; each definition is listed, not a link, defined
+    once, on a URDF link, finite, with a rectangle of two positive sides or none (as buildModel)."""
+    seen = set()
+    for d in definitions:
+        n, at = d["name"], f"{where}: frame definition '{d['name']}'"
+        if n not in frames:
+            raise UrdfError(f"{at} is not listed in kFrameNames (misspelt?)")
+        if n in link_names:
+            raise UrdfError(f"{at} has the name of a link of robot '{robot}' (ambiguous; rename it)")
+        if n in seen:
+            raise UrdfError(f"{at} is defined twice")
+        seen.add(n)
+        if d["link"] not in link_names:
+            raise UrdfError(f"{at}: link '{d['link']}' is not a link of robot '{robot}'")
+        length, width = d["rectangle"]
+        values = d["xyz"] + d["rpy"] + [length, width]
+        if not all(math.isfinite(v) for v in values) or length < 0.0 or width < 0.0 or (length > 0.0) != (width > 0.0):
+            raise UrdfError(f"{at}: a non-finite number, or a rectangle {length!r} x {width!r} m that is not two "
+                            f"positive sides (or 0 x 0 for none)")
+    for f in frames:
+        if f not in link_names and f not in seen:
+            raise UrdfError(f"{where}: frame '{f}' is neither a link of robot '{robot}' nor in kFrameDefinitions")
 
 
 NAME_CAPACITY = 48  # wbc::Name::kCapacity (core/include/wbc/core/model.hpp)
@@ -298,7 +350,7 @@ def check_limits(joints, names=None):
 def check_description(robot, links, joints, description, path):
     """The URDF must be the robot the description names (what buildModel checks at start-up,
     checked here at build time so that a different robot stops the build)."""
-    base, names, locked, frames = description
+    base, names, locked, frames, definitions = description
     where = f"robot description {os.path.basename(path)}"
     link_names = {l["name"] for l in links}
     by_name = {j["name"]: j for j in joints}
@@ -328,9 +380,7 @@ def check_description(robot, links, joints, description, path):
                             f"a wbc::Name); only the names of the robot, its base, torque-controlled joints and the "
                             f"links they move, and frames are limited")
     check_limits(joints, set(names))  # a torque-controlled joint needs its limits; a locked one is frozen
-    for f in frames:
-        if f not in link_names:
-            raise UrdfError(f"{where}: frame '{f}' is not a link of robot '{robot}'")
+    check_frames(robot, link_names, frames, definitions, where)
     # Parents first: the nearest description joint above each one must come earlier.
     order = {n: i for i, n in enumerate(names)}
     for n in names:
@@ -370,7 +420,11 @@ def emit(robot, links, joints, namespace, source, inertia_policy="kReject"):
             inertial = f"true, {{{arr(xyz)}, {arr(quat)}}}, {num(mass)}, {', '.join(num(v) for v in i)}"
         else:
             inertial = "false, {}, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0"
-        box = f"true, {arr(l['box'])}" if l["box"] else "false, {0.0, 0.0, 0.0}"
+        if l["box"]:
+            size, (bxyz, bquat) = l["box"]
+            box = f"true, {arr(size)}, {{{arr(bxyz)}, {arr(bquat)}}}"
+        else:
+            box = "false, {0.0, 0.0, 0.0}, {}"
         out.append(f"    {{{cstr(l['name'])}, {inertial}, {box}}},")
     out += ["};", "", f"inline constexpr UrdfJointRecord k{ident}Joints[] = {{"]
     for j in joints:

@@ -11,6 +11,9 @@ const char* describe(ConfigError error) {
     case ConfigError::kTooManyBalancing: return "more balancing end-effectors than the QP capacity";
     case ConfigError::kContactWithoutRectangle: return "balancing frame has no contact rectangle";
     case ConfigError::kBadForceTorqueIndex: return "F/T sensor index outside the snapshot, or no sensor frame";
+    case ConfigError::kContactBoxOffFrame:
+      return "balancing frame's URDF collision box does not have its bottom face centred on the frame origin (an "
+             "ankle link?): no contact rectangle; give the contact frame a FrameDefinition in the robot description";
     case ConfigError::kBadNullSpaceJoint: return "null-space joint out of range or repeated";
     case ConfigError::kModelNotInitialized: return "model not initialised";
     case ConfigError::kControllerActive: return "controller is active: deactivate before configure";

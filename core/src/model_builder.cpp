@@ -24,8 +24,13 @@ const char* describe(ModelBuildCode code) {
     case ModelBuildCode::kJointCountMismatch: return "torque-controlled joint count differs from the robot description";
     case ModelBuildCode::kMissingJoint: return "joint of the robot description is not a movable URDF joint";
     case ModelBuildCode::kJointOrder: return "robot description lists a joint before its parent joint";
-    case ModelBuildCode::kMissingFrame: return "frame of the robot description is not a URDF link";
+    case ModelBuildCode::kInvalidBox: return "collision box with a negative or non-finite size, or a non-finite origin";
+    case ModelBuildCode::kMissingFrame: return "frame of the robot description is neither a URDF link nor a frame definition";
     case ModelBuildCode::kDescriptionMismatch: return "robot description sizes differ from the Model's compile-time sizes";
+    case ModelBuildCode::kFrameLinkMissing: return "frame definition names a link that is not in the URDF";
+    case ModelBuildCode::kFrameNameClash: return "frame definition has the name of a URDF link, or is defined twice";
+    case ModelBuildCode::kInvalidFrameDefinition: return "frame definition with a non-finite placement, or a rectangle side negative, non-finite or alone zero";
+    case ModelBuildCode::kUnusedFrameDefinition: return "frame definition not listed in the robot description's frame names";
   }
   return "unknown";
 }
@@ -151,6 +156,9 @@ ModelBuildResult resolveTree(const RobotDescription& description, const UrdfView
       if (std::strcmp(urdf.links[o].name, link.name) == 0) return fail(ModelBuildCode::kDuplicateName, "link", link.name);
     if (link.has_inertial && !finiteOrigin(link.inertial_origin))
       return fail(ModelBuildCode::kNonFiniteValue, "link", link.name);
+    if (link.has_box && (!finite3(link.box_size) || !finiteOrigin(link.box_origin) || link.box_size[0] < 0.0 ||
+                         link.box_size[1] < 0.0 || link.box_size[2] < 0.0))
+      return fail(ModelBuildCode::kInvalidBox, "link", link.name);
     t.link_repair_inertia[l] = false;
     if (link.has_inertial) {
       const InertiaCheck c = checkInertia(link);
@@ -276,6 +284,85 @@ ModelBuildResult resolveTree(const RobotDescription& description, const UrdfView
   ModelBuildResult ok;
   ok.repaired_inertias = repaired;
   if (repaired > 0) setElement(ok, "link", urdf.links[first_repaired].name);
+  return ok;
+}
+
+namespace {
+
+const FrameDefinition* findDefinition(const RobotDescription& d, const char* name) {
+  for (int k = 0; k < d.num_frame_definitions; ++k)
+    if (std::strcmp(d.frame_definitions[k].name, name) == 0) return &d.frame_definitions[k];
+  return nullptr;
+}
+
+/// A rectangle side: finite and not negative.
+bool usableSide(double side_m) { return std::isfinite(side_m) && side_m >= 0.0; }
+
+/// The link's collision box is its frame's contact rectangle only if the box's bottom face is
+/// centred on the frame origin, in the frame's x-y plane: box centre at (0, 0, height / 2),
+/// box axes along the frame's (within 1 um and 1e-9 of a unit quaternion's vector part).
+bool boxOnFrame(const UrdfLinkRecord& link) {
+  constexpr double kTolerance_m = 1e-6;
+  const double* p = link.box_origin.xyz;
+  const double* q = link.box_origin.quaternion_xyzw;
+  const double vector_part = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+  return std::fabs(p[0]) <= kTolerance_m && std::fabs(p[1]) <= kTolerance_m &&
+         std::fabs(p[2] - 0.5 * link.box_size[2]) <= kTolerance_m && vector_part <= 1e-9 &&
+         link.box_size[0] > 0.0 && link.box_size[1] > 0.0;
+}
+
+}  // namespace
+
+ModelBuildResult checkFrameDefinitions(const RobotDescription& d, const UrdfView& urdf) {
+  for (int k = 0; k < d.num_frame_definitions; ++k) {
+    const FrameDefinition& def = d.frame_definitions[k];
+    const char* name = def.name != nullptr ? def.name : "";
+    bool listed = false;
+    for (int f = 0; f < d.num_frames; ++f) listed = listed || std::strcmp(d.frame_names[f], name) == 0;
+    if (!listed) return fail(ModelBuildCode::kUnusedFrameDefinition, "frame definition", name);
+    if (findLink(urdf, name) >= 0) return fail(ModelBuildCode::kFrameNameClash, "frame definition", name);
+    if (findDefinition(d, name) != &def) return fail(ModelBuildCode::kFrameNameClash, "frame definition", name);
+    if (def.link == nullptr || findLink(urdf, def.link) < 0) return fail(ModelBuildCode::kFrameLinkMissing, "frame definition", name);
+    const double L = def.rectangle_length_m, W = def.rectangle_width_m;
+    const bool rectangle_ok = usableSide(L) && usableSide(W) && ((L > 0.0) == (W > 0.0));
+    if (!finite3(def.xyz_m) || !finite3(def.rpy_rad) || !rectangle_ok)
+      return fail(ModelBuildCode::kInvalidFrameDefinition, "frame definition", name);
+  }
+  ModelBuildResult ok;
+  return ok;
+}
+
+ModelBuildResult resolveFrame(const RobotDescription& d, const UrdfView& urdf, const TreeTables& tables, int f,
+                              Frame& frame) {
+  const char* name = d.frame_names[f];
+  const FrameDefinition* def = findDefinition(d, name);
+  const int link = findLink(urdf, def != nullptr ? def->link : name);
+  if (link < 0) return fail(ModelBuildCode::kMissingFrame, "frame", name);
+  copyName(name, frame.name);
+  frame.body = tables.link_body[link];
+  frame.X_body_frame = linkInBody(urdf, tables, link);
+  if (def != nullptr) {
+    Pose X_link_frame;
+    X_link_frame.rotation = (Eigen::AngleAxisd(def->rpy_rad[2], Vector3::UnitZ()) *
+                             Eigen::AngleAxisd(def->rpy_rad[1], Vector3::UnitY()) *
+                             Eigen::AngleAxisd(def->rpy_rad[0], Vector3::UnitX()))
+                                .toRotationMatrix();
+    X_link_frame.translation = Vector3(def->xyz_m[0], def->xyz_m[1], def->xyz_m[2]);
+    frame.X_body_frame = frame.X_body_frame * X_link_frame;
+    frame.has_rectangle = def->rectangle_length_m > 0.0;
+    frame.rectangle_source = frame.has_rectangle ? RectangleSource::kDefinition : RectangleSource::kNone;
+    frame.rectangle_length_m = def->rectangle_length_m;
+    frame.rectangle_width_m = def->rectangle_width_m;
+  } else {
+    const UrdfLinkRecord& l = urdf.links[link];
+    frame.has_rectangle = l.has_box && boxOnFrame(l);
+    frame.rectangle_source = frame.has_rectangle ? RectangleSource::kUrdfBox
+                             : l.has_box         ? RectangleSource::kUrdfBoxOffFrame
+                                                 : RectangleSource::kNone;
+    frame.rectangle_length_m = frame.has_rectangle ? l.box_size[0] : 0.0;
+    frame.rectangle_width_m = frame.has_rectangle ? l.box_size[1] : 0.0;
+  }
+  ModelBuildResult ok;
   return ok;
 }
 

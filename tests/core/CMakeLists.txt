@@ -10,6 +10,8 @@ function(wbc_add_core_test name)
 endfunction()
 
 wbc_add_core_test(test_model_builder test_model_builder.cpp)
+# Contact frames (issue 14 item 2): collision boxes on or off the frame, FrameDefinitions.
+wbc_add_core_test(test_contact_frames test_contact_frames.cpp)
 wbc_add_core_test(test_dynamics_properties test_dynamics_properties.cpp)
 wbc_add_core_test(test_com_frame test_com_frame.cpp)
 wbc_add_core_test(test_no_allocation test_no_allocation.cpp alloc_counter.cpp)

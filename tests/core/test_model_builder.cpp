@@ -9,7 +9,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "test_support.hpp"
-#include "wbc/generated/toro_like_urdf.hpp"
+#include "urdf_records_fixture.hpp"
 
 using namespace wbc;
 namespace tl = wbc::toro_like;
@@ -59,27 +59,7 @@ TEST_CASE("GIVEN the model at q = 0 standing on its soles THEN the height is 1.7
 
 namespace {
 
-// A mutable copy of the generated records, to break one thing at a time.
-struct Records {
-  std::vector<UrdfLinkRecord> links{std::begin(generated::kToroLikeLinks), std::end(generated::kToroLikeLinks)};
-  std::vector<UrdfJointRecord> joints{std::begin(generated::kToroLikeJoints), std::end(generated::kToroLikeJoints)};
-  UrdfView view() const {
-    return UrdfView{"toro_like", links.data(), static_cast<int>(links.size()), joints.data(),
-                    static_cast<int>(joints.size())};
-  }
-  UrdfLinkRecord& link(const char* name) {
-    for (auto& l : links)
-      if (std::strcmp(l.name, name) == 0) return l;
-    FAIL("no link " << name);
-    return links[0];
-  }
-  UrdfJointRecord& joint(const char* name) {
-    for (auto& j : joints)
-      if (std::strcmp(j.name, name) == 0) return j;
-    FAIL("no joint " << name);
-    return joints[0];
-  }
-};
+using test::Records;
 
 ModelBuildResult build(const Records& r) {
   static tl::Model model;

@@ -77,6 +77,7 @@ TEST_CASE("GIVEN the TORO URDF WHEN loaded with urdfdom and from the generated h
     CHECK(from_urdf.frames[f].body == from_header.frames[f].body);
     CHECK(samePose(from_urdf.frames[f].X_body_frame, from_header.frames[f].X_body_frame));
     CHECK(from_urdf.frames[f].has_rectangle == from_header.frames[f].has_rectangle);
+    CHECK(from_urdf.frames[f].rectangle_source == from_header.frames[f].rectangle_source);
     CHECK(from_urdf.frames[f].rectangle_length_m == from_header.frames[f].rectangle_length_m);
     CHECK(from_urdf.frames[f].rectangle_width_m == from_header.frames[f].rectangle_width_m);
   }
@@ -251,4 +252,41 @@ TEST_CASE("GIVEN records with a zero or negative mass WHEN the core builds the m
     CHECK(std::string(r.element) == "link 'l_shank'");
     CHECK_FALSE(model.initialized);
   }
+}
+
+TEST_CASE("GIVEN a sole collision box with an <origin> WHEN read with urdfdom THEN the record holds its pose, and a box off the frame is no rectangle") {
+  std::ifstream in(WBC_TORO_URDF);
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string plain = "<collision>\n      <geometry><box size=\"0.22 0.12 0\"/></geometry>";
+  std::string xml = text.str();
+  const std::size_t at = xml.find(plain);  // the first sole in the file: l_sole
+  REQUIRE(at != std::string::npos);
+  const auto withOrigin = [&](const std::string& origin) {
+    std::string changed = xml;
+    changed.replace(at, plain.size(), "<collision><origin " + origin + "/><geometry><box size=\"0.22 0.12 0.02\"/></geometry>");
+    return tools::readUrdfString(changed, "sole_box.urdf");
+  };
+  const auto solePose = [](const tools::UrdfRecords& records) {
+    const UrdfView v = records.view();
+    for (int l = 0; l < v.num_links; ++l)
+      if (std::strcmp(v.links[l].name, "l_sole") == 0) return v.links[l];
+    FAIL("no l_sole");
+    return v.links[0];
+  };
+  static tl::Model model;
+  const tools::UrdfRecords turned = withOrigin("xyz=\"0.02 0 0.01\" rpy=\"0 0 0.3\"");
+  const UrdfLinkRecord sole = solePose(turned);
+  REQUIRE(sole.has_box);
+  CHECK(sole.box_origin.xyz[0] == 0.02);
+  CHECK(sole.box_origin.xyz[2] == 0.01);
+  CHECK(sole.box_origin.quaternion_xyzw[2] == doctest::Approx(std::sin(0.15)).epsilon(1e-15));
+  CHECK(sole.box_origin.quaternion_xyzw[3] == doctest::Approx(std::cos(0.15)).epsilon(1e-15));
+  REQUIRE(buildModel(tl::kDescription, turned.view(), model).ok());
+  CHECK(model.frames[tl::kLeftSole].rectangle_source == RectangleSource::kUrdfBoxOffFrame);
+  CHECK(model.frames[tl::kRightSole].rectangle_source == RectangleSource::kUrdfBox);
+  const tools::UrdfRecords plate = withOrigin("xyz=\"0 0 0.01\"");  // a 2 cm plate above the sole frame
+  REQUIRE(buildModel(tl::kDescription, plate.view(), model).ok());
+  CHECK(model.frames[tl::kLeftSole].rectangle_source == RectangleSource::kUrdfBox);
+  CHECK(model.frames[tl::kLeftSole].rectangle_length_m == 0.22);
 }

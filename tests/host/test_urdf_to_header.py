@@ -97,7 +97,7 @@ with tempfile.TemporaryDirectory() as tmp:
         variants = {
             "a renamed joint": (text.replace('name="l_knee"', 'name="l_knee_joint"', 1), "joint 'l_knee' is not a movable joint"),
             "a missing frame": (text.replace('<link name="imu">', '<link name="imu_board">').replace(
-                '<child link="imu"/>', '<child link="imu_board"/>'), "frame 'imu' is not a link"),
+                '<child link="imu"/>', '<child link="imu_board"/>'), "frame 'imu' is neither a link"),
             "an extra movable joint": (text.replace('<joint name="l_foot_ft_joint" type="fixed">',
                                                   '<joint name="l_foot_ft_joint" type="continuous">'
                                                   '<limit effort="1" velocity="1"/>', 1).replace(
@@ -172,6 +172,58 @@ with tempfile.TemporaryDirectory() as tmp:
     r = run(os.path.join(bad_dir, "valid_mini.urdf"), "--output", out + "r", "--namespace", "mini")
     report(r.returncode == 0 and "InertiaPolicy::kReject" in open(out + "r").read(),
            f"valid_mini.urdf: the header's policy is kReject by default (rc {r.returncode})")
+
+    # Frame definitions (issue 14 item 2): a description may define frames that are not links,
+    # with an offset and a rectangle; the generator checks them as buildModel does.
+    mini_text = open(mini_description).read()
+
+    def with_frames(frames, definitions):
+        path = os.path.join(tmp, "frames_description.hpp")
+        text = mini_text.replace('kFrameNames[1] = {"b"}', f"kFrameNames[{len(frames)}] = {{" +
+                                 ", ".join(f'"{f}"' for f in frames) + "}").replace("kFrameNames, 1", f"kFrameNames, {len(frames)}")
+        if definitions:
+            text = text.replace("inline constexpr RobotDescription",
+                                "inline constexpr FrameDefinition kFrameDefinitions[] = {\n" +
+                                "".join(f"    {d},\n" for d in definitions) + "};\ninline constexpr RobotDescription")
+        open(path, "w").write(text)
+        return path
+
+    contact = '{"b_contact", "b", {0.0, 0.0, -0.05}, {0.0, 0.0, 1.5707963267948966}, 0.2, 0.1}'
+    frame_cases = [
+        (["b", "b_contact"], [contact], 0, ""),
+        (["b", "b_contact"], [contact.replace('"b", {', '"ghost", {')], 1,
+         "frame definition 'b_contact': link 'ghost' is not a link of robot 'mini'"),
+        (["b"], [contact], 1, "frame definition 'b_contact' is not listed in kFrameNames"),
+        (["b", "a"], [contact.replace('"b_contact"', '"a"')], 1, "frame definition 'a' has the name of a link"),
+        (["b", "b_contact"], [contact, contact], 1, "frame definition 'b_contact' is defined twice"),
+        (["b", "b_contact"], [contact.replace("0.2, 0.1}", "0.2, 0.0}")], 1, "rectangle 0.2 x 0.0 m that is not two positive"),
+        (["b", "b_contact"], [contact.replace("0.2, 0.1}", "-0.2, -0.1}")], 1, "rectangle -0.2 x -0.1 m"),
+        (["b", "b_contact"], [contact.replace("-0.05", "kDrop")], 1, "frame definition 'b_contact': cannot read its numbers"),
+        (["b", "b_contact"], [contact.replace(", 0.1}", "}")], 1, "cannot read every kFrameDefinitions entry"),
+        (["b", "b_contact"], [], 1, "frame 'b_contact' is neither a link of robot 'mini' nor in kFrameDefinitions"),
+    ]
+    for k, (frames, definitions, status, expected) in enumerate(frame_cases):
+        target = out + f"fd{k}"
+        r = run(os.path.join(bad_dir, "valid_mini.urdf"), "--output", target, "--namespace", "mini", "--description",
+                with_frames(frames, definitions))
+        ok = r.returncode == status and expected in r.stderr and os.path.exists(target) == (status == 0) and \
+            "Traceback" not in r.stderr
+        report(ok, f"frames {frames}, definitions {definitions}: rc {r.returncode}: {first_line(r.stderr)}")
+
+    # A collision box's <origin> reaches the header (buildModel decides whether it lies on the
+    # frame); a negative side stops the build.
+    boxed = open(os.path.join(bad_dir, "valid_mini.urdf")).read().replace(
+        '<link name="b">', '<link name="b"><collision><origin xyz="0.01 0 0.02" rpy="0 0 0"/>'
+        '<geometry><box size="0.2 0.1 0.04"/></geometry></collision>')
+    path = os.path.join(tmp, "boxed.urdf")
+    open(path, "w").write(boxed)
+    r = run(path, "--output", out + "bx", "--namespace", "mini")
+    report(r.returncode == 0 and "true, {0.2, 0.1, 0.04}, {{0.01, 0.0, 0.02}, {0.0, 0.0, 0.0, 1.0}}" in open(out + "bx").read(),
+           f"a collision box with an <origin>: its pose is in the header (rc {r.returncode}) {first_line(r.stderr)}")
+    open(path, "w").write(boxed.replace('size="0.2 0.1 0.04"', 'size="0.2 -0.1 0.04"'))
+    r = run(path, "--output", out + "bn", "--namespace", "mini")
+    report(r.returncode == 1 and "link 'b': <collision box size> '0.2 -0.1 0.04': a negative side" in r.stderr and
+           not os.path.exists(out + "bn"), f"a collision box with a negative side: {first_line(r.stderr)}")
 
     # Arguments and output.
     for ns in ("a b;c", "1abc", "a::b", "", "x\"y"):

@@ -28,12 +28,23 @@ struct JointLimits {
   double torque_max_Nm = 0.0;
 };
 
+/// Where a frame's contact rectangle comes from (docs/dynamics.md, "Operational frames").
+enum class RectangleSource : std::uint8_t {
+  kNone,             ///< no rectangle: the link has no collision box, or the definition none
+  kUrdfBox,          ///< the link's first collision box, whose bottom face is centred on the frame origin
+  kDefinition,       ///< a FrameDefinition of the robot description
+  kUrdfBoxOffFrame,  ///< the link has a collision box whose bottom face is not centred on the frame
+                     ///< origin in its x-y plane (e.g. an ankle link): no rectangle, and a balancing
+                     ///< configuration naming it is refused (define the contact frame instead)
+};
+
 /// An operational frame rigidly attached to a body (sole, TCP, IMU, F/T sensor, ...).
 struct Frame {
   Name name;
   int body = 0;               ///< index of the body it is attached to
   Pose X_body_frame;          ///< its placement in that body's frame
   bool has_rectangle = false; ///< a contact rectangle centred at the frame origin (soles)
+  RectangleSource rectangle_source = RectangleSource::kNone;
   double rectangle_length_m = 0.0;  ///< along the frame's x axis
   double rectangle_width_m = 0.0;   ///< along the frame's y axis
 };

@@ -29,12 +29,17 @@ enum class ModelBuildCode : std::uint8_t {
   kMissingLimit = 111,      ///< a torque-controlled joint without a usable <limit> (a locked one needs none)
   kInvalidAxis = 112,       ///< a zero joint axis
   kDuplicateName = 113,     ///< two links or two joints with one name
+  kInvalidBox = 114,        ///< a collision box with a negative or non-finite size, or a non-finite <origin>
   // 130-149: the URDF does not match the compile-time robot description
   kJointCountMismatch = 130,  ///< URDF torque-controlled joint count != kNumJoints
   kMissingJoint = 131,        ///< a description joint (or locked joint) not movable in the URDF
   kJointOrder = 132,          ///< description lists a joint before the joint it hangs from
-  kMissingFrame = 133,        ///< a description frame is not a URDF link
+  kMissingFrame = 133,        ///< a description frame is neither a URDF link nor defined by a FrameDefinition
   kDescriptionMismatch = 134, ///< description sizes differ from the Model's compile-time sizes
+  kFrameLinkMissing = 135,    ///< a FrameDefinition's link is not a URDF link
+  kFrameNameClash = 136,      ///< a FrameDefinition has a URDF link's name, or one name is defined twice
+  kInvalidFrameDefinition = 137,  ///< non-finite placement; a rectangle side negative, non-finite, or only one zero
+  kUnusedFrameDefinition = 138,   ///< a FrameDefinition that frame_names does not list (a misspelt name)
 };
 
 /// What buildModel does with an inertia that is positive definite but breaks the triangle
@@ -90,6 +95,14 @@ ModelBuildResult resolveTree(const RobotDescription& description, const UrdfView
 /// The valid inertia nearest to a positive-definite one that breaks the triangle inequality.
 Matrix3 nearestValidInertia(const Matrix3& inertia);
 
+/// Resolves description frame f: a FrameDefinition's placement and rectangle, or else the URDF
+/// link of that name (its rectangle from its collision box if that lies on the frame).
+ModelBuildResult resolveFrame(const RobotDescription& description, const UrdfView& urdf, const TreeTables& tables,
+                              int f, Frame& frame);
+
+/// Every FrameDefinition is listed in frame_names, is not a URDF link, and is defined once.
+ModelBuildResult checkFrameDefinitions(const RobotDescription& description, const UrdfView& urdf);
+
 /// Pose of a URDF link frame in the frame of the body it belongs to.
 Pose linkInBody(const UrdfView& urdf, const TreeTables& tables, int link);
 
@@ -115,6 +128,8 @@ ModelBuildResult buildModel(const RobotDescription& description, const UrdfView&
     detail::setElement(result, "robot description", "sizes");
     return result;
   }
+  result = detail::checkFrameDefinitions(description, urdf);
+  if (!result.ok()) return result;
   static detail::TreeTables tables;  // configure-time workspace; not re-entrant
   result = detail::resolveTree(description, urdf, NJ, options, tables);
   if (!result.ok()) return result;
@@ -186,22 +201,8 @@ ModelBuildResult buildModel(const RobotDescription& description, const UrdfView&
   for (const auto& in : model.inertia) model.total_mass_kg += in.mass_kg;
 
   for (int f = 0; f < NF; ++f) {
-    Frame& frame = model.frames[static_cast<std::size_t>(f)];
-    int link = -1;
-    for (int l = 0; l < urdf.num_links; ++l)
-      if (std::strcmp(urdf.links[l].name, description.frame_names[f]) == 0) link = l;
-    if (link < 0) {
-      result.code = ModelBuildCode::kMissingFrame;
-      result.repaired_inertias = 0;  // nothing was built
-      detail::setElement(result, "frame", description.frame_names[f]);
-      return result;
-    }
-    detail::copyName(description.frame_names[f], frame.name);
-    frame.body = tables.link_body[link];
-    frame.X_body_frame = detail::linkInBody(urdf, tables, link);
-    frame.has_rectangle = urdf.links[link].has_box;
-    frame.rectangle_length_m = urdf.links[link].box_size[0];
-    frame.rectangle_width_m = urdf.links[link].box_size[1];
+    const ModelBuildResult frame = detail::resolveFrame(description, urdf, tables, f, model.frames[static_cast<std::size_t>(f)]);
+    if (!frame.ok()) return frame;  // nothing was built (repaired_inertias 0)
   }
   model.initialized = true;
   return result;

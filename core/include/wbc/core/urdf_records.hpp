@@ -22,8 +22,9 @@ struct UrdfLinkRecord {
   UrdfOrigin inertial_origin;  ///< pose of the inertial frame in the link frame
   double mass_kg = 0.0;
   double ixx = 0.0, ixy = 0.0, ixz = 0.0, iyy = 0.0, iyz = 0.0, izz = 0.0;  ///< kg m^2, inertial frame
-  bool has_box = false;  ///< first <collision> box (used for sole rectangles)
-  double box_size[3] = {0.0, 0.0, 0.0};
+  bool has_box = false;  ///< first <collision> is a box (a sole rectangle, if it lies on the link frame)
+  double box_size[3] = {0.0, 0.0, 0.0};  ///< m
+  UrdfOrigin box_origin;  ///< pose of the box centre in the link frame (<collision><origin>)
 };
 
 enum class UrdfJointType : std::uint8_t { kRevolute, kContinuous, kPrismatic, kFixed, kFloating, kPlanar, kUnknown };

@@ -180,6 +180,7 @@ enum class ConfigError : std::uint8_t {
   kContactWithoutRectangle = 5,  ///< a balancing frame without a contact rectangle
   kBadForceTorqueIndex = 6,      ///< sensor index outside the snapshot, or a sensor without frame
   kBadNullSpaceJoint = 7,        ///< null-space joint outside [0, NJ) or repeated
+  kContactBoxOffFrame = 8,       ///< a balancing frame whose URDF collision box is not on the frame (RectangleSource::kUrdfBoxOffFrame)
   kModelNotInitialized = 9,
   kControllerActive = 10,        ///< configure() while the controller is active
   kNegativeOrNonFiniteGain = 20,  ///< a stiffness or damping < 0 or not finite
@@ -258,6 +259,7 @@ ConfigCheck validateConfig(const Model<NJ, NF>& model, const BalanceConfig<NJ, N
     if (e.role == EndEffectorRole::kBalancing) {
       ++balancing;
       const Frame& f = model.frames[static_cast<std::size_t>(e.frame)];
+      if (f.rectangle_source == RectangleSource::kUrdfBoxOffFrame) return {ConfigError::kContactBoxOffFrame, i};
       if (!f.has_rectangle) return {ConfigError::kContactWithoutRectangle, i};
       if (!positive(k.friction_coefficient) || !std::isfinite(k.torsional_friction_m) || k.torsional_friction_m < 0.0 ||
           !std::isfinite(k.cop_margin_m) || k.cop_margin_m < 0.0 || 2.0 * k.cop_margin_m >= f.rectangle_length_m ||
