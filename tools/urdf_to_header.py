@@ -219,7 +219,13 @@ def parse(path, repair_inertia=False):
     return name, links, joints
 
 
+MAX_URDF_ELEMENTS = 128  # wbc::kMaxUrdfElements (core/include/wbc/core/model_builder.hpp)
+
+
 def check_tree(links, joints):
+    if len(links) > MAX_URDF_ELEMENTS or len(joints) > MAX_URDF_ELEMENTS:
+        raise UrdfError(f"{len(links)} links and {len(joints)} joints: buildModel takes at most {MAX_URDF_ELEMENTS} "
+                        f"of each (wbc::kMaxUrdfElements)")
     names = [l["name"] for l in links]
     for n in names:
         if names.count(n) > 1:

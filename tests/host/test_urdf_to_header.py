@@ -225,6 +225,17 @@ with tempfile.TemporaryDirectory() as tmp:
     report(r.returncode == 1 and "link 'b': <collision box size> '0.2 -0.1 0.04': a negative side" in r.stderr and
            not os.path.exists(out + "bn"), f"a collision box with a negative side: {first_line(r.stderr)}")
 
+    # More links or joints than buildModel's workspace (kMaxUrdfElements = 128) stop the build
+    # instead of the board's start-up: 130 fixed sensor links hung from the pelvis.
+    many = open(os.path.join(bad_dir, "valid_mini.urdf")).read().replace("</robot>", "".join(
+        f'<link name="s{k}"/><joint name="s{k}_joint" type="fixed"><parent link="pelvis"/><child link="s{k}"/></joint>'
+        for k in range(130)) + "</robot>")
+    path = os.path.join(tmp, "many.urdf")
+    open(path, "w").write(many)
+    r = run(path, "--output", out + "many", "--namespace", "mini")
+    report(r.returncode == 1 and "133 links and 132 joints: buildModel takes at most 128" in r.stderr and
+           not os.path.exists(out + "many"), f"133 links: {first_line(r.stderr)}")
+
     # Arguments and output.
     for ns in ("a b;c", "1abc", "a::b", "", "x\"y"):
         r = run(os.path.join(bad_dir, "valid_mini.urdf"), "--output", out + "n", "--namespace", ns)
