@@ -1,7 +1,8 @@
 # The installed package: find_package(wbc) in a user's CMake project (docs/install.md).
 #
 #   <prefix>/lib/cmake/wbc/   wbcConfig.cmake, wbcConfigVersion.cmake, wbcTargets*.cmake
-#   <prefix>/share/wbc/       WbcRobot.cmake (wbc_generate_robot_header) and urdf_to_header.py
+#   <prefix>/share/wbc/       WbcRobot.cmake (wbc_generate_robot_header), urdf_to_header.py and robot_config.py,
+#                             robots/toro_like.toml (TORO's robot configuration)
 #   <prefix>/include/wbc/     core, robots, generated (toro_like), hal, drivers headers
 #   <prefix>/lib/             libwbc_core.a, libwbc_hal.a, libwbc_can_protocol.a, libwbc_drivers.a
 #   <prefix>/bin/             wbc_board, wbc_joint_emulator, wbc_can_broker (drivers builds)
@@ -42,3 +43,8 @@ install(FILES ${PROJECT_BINARY_DIR}/wbcConfig.cmake ${PROJECT_BINARY_DIR}/wbcCon
 
 install(FILES ${PROJECT_SOURCE_DIR}/cmake/WbcRobot.cmake DESTINATION ${WBC_INSTALL_DATADIR})
 install(PROGRAMS ${WBC_URDF_TO_HEADER} DESTINATION ${WBC_INSTALL_DATADIR})
+get_filename_component(wbc_tools_dir "${WBC_URDF_TO_HEADER}" DIRECTORY)
+install(FILES ${wbc_tools_dir}/robot_config.py DESTINATION ${WBC_INSTALL_DATADIR})  # imported by urdf_to_header.py
+# TORO's robot configuration, the example of a robot as data (wbc_generate_robot_header CONFIG).
+install(FILES ${PROJECT_SOURCE_DIR}/models/toro_like/robot.toml DESTINATION ${WBC_INSTALL_DATADIR}/robots
+        RENAME toro_like.toml)

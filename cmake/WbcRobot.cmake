@@ -3,7 +3,7 @@
 # so the URDF is compiled in (docs/dynamics.md); the generator stops the build on a bad URDF.
 #
 #   wbc_generate_robot_header(TARGET <target> URDF <file.urdf> NAMESPACE <stem>
-#                             [DESCRIPTION <robot.hpp>]
+#                             [DESCRIPTION <robot.hpp> | CONFIG <robot.toml>]
 #                             [INERTIA_POLICY reject|nearest-valid]
 #                             [OUTPUT_DIR <dir>]
 #                             [SCOPE PRIVATE|PUBLIC|INTERFACE])
@@ -15,7 +15,14 @@
 #   NAMESPACE       identifier stem: writes <dir>/wbc/generated/<stem>_urdf.hpp, whose
 #                   namespace wbc::generated holds k<Stem>Urdf, k<Stem>MovableJointCount and
 #                   k<Stem>InertiaPolicy (e.g. toro_like: kToroLikeUrdf).
-#   DESCRIPTION     a robot-description header (like wbc/robots/toro_like.hpp) the URDF must match.
+#   DESCRIPTION     a hand-written robot-description header the URDF must match (arrays kJointNames,
+#                   kFrameNames, [kLockedJoints, kFrameDefinitions] and kDescription, as in
+#                   wbc/generated/toro_like_description.hpp).
+#   CONFIG          instead of DESCRIPTION: a robot configuration file (TOML: joint order, locked
+#                   joints, frames, frame definitions; tools/robot_config.py, docs/robots.md) the
+#                   URDF must match; its description header is generated beside the URDF header,
+#                   as <dir>/wbc/generated/<stem>_description.hpp (namespace wbc::<stem>:
+#                   kNumJoints, kNumFrames, kJointNames, kFrameNames, kFrame<Name>, kDescription).
 #   INERTIA_POLICY  what to do with an inertia that breaks the triangle inequality (default reject).
 #   OUTPUT_DIR      default ${CMAKE_CURRENT_BINARY_DIR}/<target>_generated.
 #   SCOPE           of the include directory (default PRIVATE; it is a build-tree path, wrapped in
@@ -38,7 +45,7 @@ set_property(GLOBAL PROPERTY WBC_PYTHON3_EXECUTABLE "${Python3_EXECUTABLE}")
 
 function(wbc_generate_robot_header)
   cmake_parse_arguments(PARSE_ARGV 0 arg ""
-                        "TARGET;URDF;NAMESPACE;DESCRIPTION;INERTIA_POLICY;OUTPUT_DIR;SCOPE" "")
+                        "TARGET;URDF;NAMESPACE;DESCRIPTION;CONFIG;INERTIA_POLICY;OUTPUT_DIR;SCOPE" "")
   if(arg_UNPARSED_ARGUMENTS)
     message(FATAL_ERROR "wbc_generate_robot_header: unknown arguments: ${arg_UNPARSED_ARGUMENTS}")
   endif()
@@ -75,7 +82,8 @@ function(wbc_generate_robot_header)
 
   set(header "${out_dir}/wbc/generated/${arg_NAMESPACE}_urdf.hpp")
   set(options --namespace ${arg_NAMESPACE})
-  set(depends "${urdf}" "${script}")
+  get_filename_component(script_dir "${script}" DIRECTORY)
+  set(depends "${urdf}" "${script}" "${script_dir}/robot_config.py")  # the script imports robot_config.py
   if(arg_DESCRIPTION)
     get_filename_component(description "${arg_DESCRIPTION}" ABSOLUTE BASE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
     if(NOT EXISTS "${description}")
@@ -83,6 +91,20 @@ function(wbc_generate_robot_header)
     endif()
     list(APPEND options --description "${description}")
     list(APPEND depends "${description}")
+  endif()
+  set(outputs "${header}")
+  if(arg_CONFIG)
+    if(arg_DESCRIPTION)
+      message(FATAL_ERROR "wbc_generate_robot_header: DESCRIPTION and CONFIG: give one")
+    endif()
+    get_filename_component(config "${arg_CONFIG}" ABSOLUTE BASE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+    if(NOT EXISTS "${config}")
+      message(FATAL_ERROR "wbc_generate_robot_header: CONFIG '${config}' not found")
+    endif()
+    set(description_header "${out_dir}/wbc/generated/${arg_NAMESPACE}_description.hpp")
+    list(APPEND options --config "${config}" --description-output "${description_header}")
+    list(APPEND outputs "${description_header}")
+    list(APPEND depends "${config}")
   endif()
   if(arg_INERTIA_POLICY)
     if(NOT arg_INERTIA_POLICY MATCHES "^(reject|nearest-valid)$")
@@ -93,12 +115,17 @@ function(wbc_generate_robot_header)
   endif()
 
   get_filename_component(urdf_name "${urdf}" NAME)
+  set(comment_config "")
+  if(arg_CONFIG)
+    get_filename_component(config_name "${arg_CONFIG}" NAME)
+    set(comment_config " and ${arg_NAMESPACE}_description.hpp from ${config_name}")
+  endif()
   add_custom_command(
-    OUTPUT "${header}"
+    OUTPUT ${outputs}
     COMMAND "${python}" "${script}" "${urdf}" --output "${header}" ${options}
     DEPENDS ${depends}
-    COMMENT "Generating wbc/generated/${arg_NAMESPACE}_urdf.hpp from ${urdf_name}"
+    COMMENT "Generating wbc/generated/${arg_NAMESPACE}_urdf.hpp from ${urdf_name}${comment_config}"
     VERBATIM)
-  target_sources(${arg_TARGET} PRIVATE "${header}")
+  target_sources(${arg_TARGET} PRIVATE ${outputs})
   target_include_directories(${arg_TARGET} ${scope} "$<BUILD_INTERFACE:${out_dir}>")
 endfunction()

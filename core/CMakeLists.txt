@@ -17,15 +17,17 @@ target_include_directories(wbc_core SYSTEM PUBLIC $<BUILD_INTERFACE:${WBC_THIRD_
 target_link_libraries(wbc_core PUBLIC $<INSTALL_INTERFACE:Eigen3::Eigen>)
 target_compile_options(wbc_core PRIVATE ${WBC_CORE_FLAGS})
 
-# Board builds get the model from a header generated at build time from the URDF. The generator
-# rejects a bad URDF, or one of another robot than toro_like.hpp describes, and the build stops.
-# (cmake/WbcRobot.cmake; installed, the same function serves a user's own robot.)
+# Board builds get the model from a header generated at build time from the URDF, and the robot
+# description (wbc/generated/toro_like_description.hpp, included by wbc/robots/toro_like.hpp) from
+# the robot configuration models/toro_like/robot.toml. The generator rejects a bad URDF, or one of
+# another robot than the configuration describes, and the build stops.
+# (cmake/WbcRobot.cmake; installed, the same function serves a user's own robot: docs/robots.md.)
 set(WBC_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
 wbc_generate_robot_header(
   TARGET wbc_core SCOPE PUBLIC
   URDF ${PROJECT_SOURCE_DIR}/models/toro_like.urdf
   NAMESPACE toro_like
-  DESCRIPTION ${CMAKE_CURRENT_SOURCE_DIR}/include/wbc/robots/toro_like.hpp
+  CONFIG ${PROJECT_SOURCE_DIR}/models/toro_like/robot.toml
   OUTPUT_DIR ${WBC_GENERATED_DIR})
 
 # Eigen must never allocate behind our back on the real-time path: fixed sizes only, and

@@ -26,7 +26,11 @@ element, before anything is written:
     stores (robot, base, torque-controlled joints and the links they move, frames) fit a
     wbc::Name; torque-controlled joints have a <limit>.
 
-  urdf_to_header.py MODEL.urdf --output HEADER.hpp --namespace NAME [--description ROBOT.hpp]
+  - with --config ROBOT.toml instead (tools/robot_config.py): the same checks against a robot
+    configuration file, and its robot-description header is written to --description-output.
+
+  urdf_to_header.py MODEL.urdf --output HEADER.hpp --namespace NAME
+                    [--description ROBOT.hpp | --config ROBOT.toml --description-output DESC.hpp]
                     [--inertia-policy reject|nearest-valid]
 
 Exit status: 0 written; 1 the URDF or the description was rejected (nothing written);
@@ -40,6 +44,9 @@ import re
 import sys
 import tempfile
 import xml.etree.ElementTree as ET
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import robot_config  # noqa: E402  (beside this script, installed with it)
 
 SUPPORTED = {"revolute": "kRevolute", "continuous": "kContinuous", "fixed": "kFixed"}
 KNOWN = {"revolute", "continuous", "prismatic", "fixed", "floating", "planar"}
@@ -357,7 +364,7 @@ def check_description(robot, links, joints, description, path):
     """The URDF must be the robot the description names (what buildModel checks at start-up,
     checked here at build time so that a different robot stops the build)."""
     base, names, locked, frames, definitions = description
-    where = f"robot description {os.path.basename(path)}"
+    where = f"robot {'configuration' if path.endswith('.toml') else 'description'} {os.path.basename(path)}"
     link_names = {l["name"] for l in links}
     by_name = {j["name"]: j for j in joints}
     parent_of = {j["child"]: j for j in joints}
@@ -457,6 +464,10 @@ def main():
     ap.add_argument("--namespace", required=True, help="identifier stem, e.g. toro_like")
     ap.add_argument("--description", help="robot-description header the URDF must match, "
                                           "e.g. core/include/wbc/robots/toro_like.hpp")
+    ap.add_argument("--config", help="robot configuration (TOML, tools/robot_config.py) the URDF must match, "
+                                     "instead of --description; writes its description header to "
+                                     "--description-output")
+    ap.add_argument("--description-output", help="with --config: where to write the robot-description header")
     ap.add_argument("--inertia-policy", choices=("reject", "nearest-valid"), default="reject",
                     help="an inertia that breaks the triangle inequality: stop the build (default), or "
                          "accept it with a note and let buildModel use the nearest valid one")
@@ -464,33 +475,53 @@ def main():
     if not re.fullmatch(r"[A-Za-z][A-Za-z0-9]*([_-][A-Za-z0-9]+)*", args.namespace):
         ap.error(f"--namespace '{args.namespace}': must be an identifier stem (letters, digits, '_' or '-' "
                  f"between them, starting with a letter), e.g. toro_like")
+    if args.config and args.description:
+        ap.error("--config and --description: give one")
+    if bool(args.config) != bool(args.description_output):
+        ap.error("--config and --description-output go together")
+    outputs = []
     try:
         repair = args.inertia_policy == "nearest-valid"
         robot, links, joints = parse(args.urdf, repair)
-        if args.description:
+        if args.config:
+            config = robot_config.read_config(args.config)
+            description = (config["base_link"], config["joints"], [n for n, _ in config["locked"]], config["frames"],
+                           config["definitions"])
+            check_description(robot, links, joints, description, args.config)
+            outputs.append((args.description_output, robot_config.emit_description(
+                config, args.namespace, os.path.basename(args.config), num, cstr)))
+        elif args.description:
             check_description(robot, links, joints, read_description(args.description), args.description)
         else:
             check_limits(joints)  # without a description every movable joint counts as torque-controlled
-        text = emit(robot, links, joints, args.namespace, os.path.basename(args.urdf),
-                    "kNearestValid" if repair else "kReject")
-    except UrdfError as e:
+        outputs.append((args.output, emit(robot, links, joints, args.namespace, os.path.basename(args.urdf),
+                                          "kNearestValid" if repair else "kReject")))
+    except (UrdfError, robot_config.RobotConfigError) as e:
         print(f"urdf_to_header: error: {e}", file=sys.stderr)
         return 1
-    out_dir = os.path.dirname(os.path.abspath(args.output))
+    for path, text in outputs:
+        if not write_atomically(path, text):
+            return 3
+    return 0
+
+
+def write_atomically(path, text):
+    """Writes through a temporary file and a rename, so the file is never half-written."""
     tmp = None
     try:
+        out_dir = os.path.dirname(os.path.abspath(path))
         os.makedirs(out_dir, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=out_dir, prefix=".urdf_to_header.", suffix=".tmp")
         with os.fdopen(fd, "w") as f:
             f.write(text)
         os.chmod(tmp, 0o644)
-        os.replace(tmp, args.output)
+        os.replace(tmp, path)
     except OSError as e:
         if tmp is not None and os.path.exists(tmp):
             os.unlink(tmp)
-        print(f"urdf_to_header: error: cannot write {args.output}: {e.strerror or e}", file=sys.stderr)
-        return 3
-    return 0
+        print(f"urdf_to_header: error: cannot write {path}: {e.strerror or e}", file=sys.stderr)
+        return False
+    return True
 
 
 if __name__ == "__main__":

@@ -12,6 +12,10 @@ endfunction()
 wbc_add_core_test(test_model_builder test_model_builder.cpp)
 # Contact frames (issue 14 item 2): collision boxes on or off the frame, FrameDefinitions.
 wbc_add_core_test(test_contact_frames test_contact_frames.cpp)
+# A robot as data (issue 14): descriptions generated from robot configuration files (TOML).
+wbc_add_core_test(test_robot_config test_robot_config.cpp)
+wbc_generate_robot_header(TARGET test_robot_config URDF ${PROJECT_SOURCE_DIR}/models/toro_like.urdf
+                          NAMESPACE toro_contact CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/robot_configs/toro_contact.toml)
 wbc_add_core_test(test_dynamics_properties test_dynamics_properties.cpp)
 wbc_add_core_test(test_com_frame test_com_frame.cpp)
 wbc_add_core_test(test_no_allocation test_no_allocation.cpp alloc_counter.cpp)

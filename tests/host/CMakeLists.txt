@@ -9,7 +9,7 @@ add_test(NAME test_urdf_loader COMMAND test_urdf_loader)
 add_test(NAME test_urdf_to_header
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_urdf_to_header.py
           ${PROJECT_SOURCE_DIR}/tools/urdf_to_header.py ${CMAKE_CURRENT_SOURCE_DIR}/bad_urdf
-          ${PROJECT_SOURCE_DIR}/models/toro_like.urdf ${PROJECT_SOURCE_DIR}/core/include/wbc/robots/toro_like.hpp
+          ${PROJECT_SOURCE_DIR}/models/toro_like.urdf ${CMAKE_BINARY_DIR}/generated/wbc/generated/toro_like_description.hpp
           ${PROJECT_SOURCE_DIR}/core/CMakeLists.txt ${PROJECT_SOURCE_DIR}/cmake/WbcRobot.cmake)
 set_tests_properties(test_urdf_loader test_urdf_to_header PROPERTIES LABELS host)
 

@@ -3,7 +3,8 @@
 the element and a non-zero exit, writes nothing then, and accepts the good ones; a URDF of another
 robot than the description, a bad namespace and an unwritable output are refused too; and a
 failing run stops a CMake build. Run by ctest:
-  test_urdf_to_header.py GENERATOR BAD_URDF_DIR TORO_URDF [TORO_DESCRIPTION CORE_CMAKELISTS ROBOT_MODULE]"""
+  test_urdf_to_header.py GENERATOR BAD_URDF_DIR TORO_URDF [TORO_DESCRIPTION CORE_CMAKELISTS ROBOT_MODULE]
+(TORO_DESCRIPTION: the description header the build generated from models/toro_like/robot.toml.)"""
 import os
 import shutil
 import subprocess
@@ -236,6 +237,50 @@ with tempfile.TemporaryDirectory() as tmp:
     report(r.returncode == 1 and "133 links and 132 joints: buildModel takes at most 128" in r.stderr and
            not os.path.exists(out + "many"), f"133 links: {first_line(r.stderr)}")
 
+    # Robot configuration files (--config, tools/robot_config.py): TORO's own config writes both
+    # headers; bad configurations are refused naming the key, and nothing is written.
+    toro_config = os.path.join(os.path.dirname(toro), "toro_like", "robot.toml")
+    r = run(toro, "--output", out + "cu", "--namespace", "toro_like", "--config", toro_config,
+            "--description-output", out + "cd")
+    report(r.returncode == 0 and "kToroLikeMovableJointCount = 27" in open(out + "cu").read() and
+           'kDescription{"pelvis", kJointNames, kNumJoints' in open(out + "cd").read(),
+           f"models/toro_like/robot.toml: both headers written (rc {r.returncode}) {first_line(r.stderr)}")
+    mini_config = 'base_link = "pelvis"\njoints = ["j1", "j2"]\nframes = ["b"]\n'
+    config_cases = [
+        (mini_config, 0, ""),
+        (mini_config + 'joint = ["j1"]\n', 1, "unknown key ['joint']"),
+        (mini_config.replace('frames = ["b"]\n', ""), 1, "missing ['frames']"),
+        (mini_config.replace('["j1", "j2"]', '"j1"'), 1, "joints: expected a non-empty list of strings"),
+        (mini_config.replace('["j1", "j2"]', '["j1", "j1"]'), 1, "joints: 'j1' is listed twice"),
+        (mini_config.replace('["j1", "j2"]', '["j1"]') + 'locked_joints = [{ name = "j1" }]\n', 1,
+         "locked joint 'j1' is listed twice, or also in joints"),
+        (mini_config.replace('["j1", "j2"]', '["j1"]') + 'locked_joints = [{ name = "j2", angle = 0.1 }]\n', 1,
+         "locked_joints[0]: unknown key ['angle']"),
+        (mini_config.replace('["j1", "j2"]', '["j1", "hip"]'), 1,
+         "robot configuration c.toml: joint 'hip' is not a movable joint of robot 'mini'"),
+        ("base_link = pelvis\n", 1, "not valid TOML"),
+        (mini_config.replace('["b"]', '["b", "c"]') + '[[frame_definitions]]\nname = "c"\nlink = "ghost"\n', 1,
+         "frame definition 'c': link 'ghost' is not a link of robot 'mini'"),
+        (mini_config.replace('["b"]', '["b", "c"]') + '[[frame_definitions]]\nname = "c"\nlink = "b"\n'
+         'xyz_m = [0.0, nan, 0.0]\n', 1, "frame_definitions[0].xyz_m[1]: nan is not a finite number"),
+        (mini_config.replace('["b"]', '["b", "c"]') + '[[frame_definitions]]\nname = "c"\nlink = "b"\n'
+         'rectangle_m = [0.2]\n', 1, "rectangle_m: expected a list of 2 numbers"),
+        (mini_config.replace('["b"]', '["c_d", "c-d"]') + '[[frame_definitions]]\nname = "c_d"\nlink = "b"\n'
+         '[[frame_definitions]]\nname = "c-d"\nlink = "b"\n', 1, "give one constant name 'kFrameCD'"),
+    ]
+    for k, (text, status, expected) in enumerate(config_cases):
+        path = os.path.join(tmp, "c.toml")
+        open(path, "w").write(text)
+        r = run(os.path.join(bad_dir, "valid_mini.urdf"), "--output", out + f"cu{k}", "--namespace", "mini",
+                "--config", path, "--description-output", out + f"cd{k}")
+        ok = r.returncode == status and expected in r.stderr and "Traceback" not in r.stderr and \
+            os.path.exists(out + f"cu{k}") == (status == 0) and os.path.exists(out + f"cd{k}") == (status == 0)
+        report(ok, f"config {text.splitlines()[-1]!r}: rc {r.returncode}: {first_line(r.stderr)}")
+    for args in (["--config", path], ["--config", path, "--description", mini_description, "--description-output", out + "x"],
+                 ["--description-output", out + "x"]):
+        r = run(os.path.join(bad_dir, "valid_mini.urdf"), "--output", out + "ca", "--namespace", "mini", *args)
+        report(r.returncode == 2 and not os.path.exists(out + "ca"), f"{args}: rc {r.returncode}: {first_line(r.stderr)}")
+
     # Arguments and output.
     for ns in ("a b;c", "1abc", "a::b", "", "x\"y"):
         r = run(os.path.join(bad_dir, "valid_mini.urdf"), "--output", out + "n", "--namespace", ns)
@@ -274,12 +319,12 @@ add_custom_target(gen ALL DEPENDS ${{CMAKE_BINARY_DIR}}/gen.hpp)
         print("SKIP the CMake build check (no cmake/ninja on PATH)")
     if core_cmakelists:
         # core/CMakeLists.txt calls wbc_generate_robot_header (cmake/WbcRobot.cmake) with a
-        # DESCRIPTION, which the function passes to the generator as --description.
+        # CONFIG, which the function passes to the generator as --config.
         rule = open(core_cmakelists).read()
         module = open(robot_module).read() if robot_module else ""
-        report("wbc_generate_robot_header(" in rule and "DESCRIPTION" in rule and
-               "urdf_to_header" in module and "--description" in module,
-               "core/CMakeLists.txt runs the generator with --description (wbc_generate_robot_header)")
+        report("wbc_generate_robot_header(" in rule and "CONFIG" in rule and "robot.toml" in rule and
+               "urdf_to_header" in module and "--config" in module and "--description" in module,
+               "core/CMakeLists.txt runs the generator with --config models/toro_like/robot.toml (wbc_generate_robot_header)")
 
 print(f"{passed} passed, {failures} failed")
 sys.exit(1 if failures else 0)

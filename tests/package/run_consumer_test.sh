@@ -45,8 +45,8 @@ echo "installed $(grep -c '^-- Installing' "$tmp/install.log") files"
 echo "==== 2. the installed tree"
 expected=(
   lib/cmake/wbc/wbcConfig.cmake lib/cmake/wbc/wbcConfigVersion.cmake lib/cmake/wbc/wbcTargets.cmake
-  share/wbc/WbcRobot.cmake share/wbc/urdf_to_header.py
-  include/wbc/core/model.hpp include/wbc/robots/toro_like.hpp include/wbc/generated/toro_like_urdf.hpp
+  share/wbc/WbcRobot.cmake share/wbc/urdf_to_header.py share/wbc/robot_config.py share/wbc/robots/toro_like.toml
+  include/wbc/core/model.hpp include/wbc/robots/toro_like.hpp include/wbc/generated/toro_like_urdf.hpp include/wbc/generated/toro_like_description.hpp
   include/wbc/hal/hal_status.hpp lib/libwbc_core.a lib/libwbc_hal.a)
 missing=0
 for f in "${expected[@]}"; do

@@ -31,11 +31,20 @@ if(TARGET wbc::drivers)
 endif()
 target_compile_options(wbc_consumer PRIVATE -Wall -Wextra -Werror)
 
-# The consumer's own robot header, checked against the installed TORO description:
+# The consumer's own robot header, checked against the installed TORO description header:
 # wbc/generated/my_robot_urdf.hpp (wbc::generated::kMyRobotUrdf, ...).
 wbc_generate_robot_header(
   TARGET wbc_consumer
   URDF ${WBC_CONSUMER_URDF}
   NAMESPACE my_robot
-  DESCRIPTION ${wbc_INCLUDE_DIR}/wbc/robots/toro_like.hpp
+  DESCRIPTION ${wbc_INCLUDE_DIR}/wbc/generated/toro_like_description.hpp
   INERTIA_POLICY reject)
+
+# A robot as data: the description generated from a robot configuration file, here the
+# installed TORO one: wbc/generated/my_config_robot_description.hpp (wbc::my_config_robot::
+# kDescription, kFrameLSole, ...) and wbc/generated/my_config_robot_urdf.hpp.
+wbc_generate_robot_header(
+  TARGET wbc_consumer
+  URDF ${WBC_CONSUMER_URDF}
+  NAMESPACE my_config_robot
+  CONFIG ${wbc_DATA_DIR}/robots/toro_like.toml)
