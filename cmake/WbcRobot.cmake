@@ -42,6 +42,11 @@ endif()
 # Kept globally: the function may be called from any directory of the project.
 set_property(GLOBAL PROPERTY WBC_URDF_TO_HEADER "${WBC_URDF_TO_HEADER}")
 set_property(GLOBAL PROPERTY WBC_PYTHON3_EXECUTABLE "${Python3_EXECUTABLE}")
+if(Python3_EXECUTABLE)  # CONFIG needs tomllib (Python 3.11): known at configure time, not at build time
+  execute_process(COMMAND "${Python3_EXECUTABLE}" -c "import sys; print('%d.%d' % sys.version_info[:2])"
+                  OUTPUT_VARIABLE wbc_python_version OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  set_property(GLOBAL PROPERTY WBC_PYTHON3_VERSION "${wbc_python_version}")
+endif()
 
 function(wbc_generate_robot_header)
   cmake_parse_arguments(PARSE_ARGV 0 arg ""
@@ -96,6 +101,11 @@ function(wbc_generate_robot_header)
   if(arg_CONFIG)
     if(arg_DESCRIPTION)
       message(FATAL_ERROR "wbc_generate_robot_header: DESCRIPTION and CONFIG: give one")
+    endif()
+    get_property(python_version GLOBAL PROPERTY WBC_PYTHON3_VERSION)
+    if(NOT python_version OR python_version VERSION_LESS 3.11)
+      message(FATAL_ERROR "wbc_generate_robot_header: CONFIG needs Python 3.11 or later (tomllib); "
+                          "${python} is '${python_version}'")
     endif()
     get_filename_component(config "${arg_CONFIG}" ABSOLUTE BASE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
     if(NOT EXISTS "${config}")

@@ -12,6 +12,9 @@ header (wbc::RobotDescription, core/include/wbc/core/robot_description.hpp).
     xyz_m = [0.02, 0.0, -0.1]          # its origin in the link frame (default 0 0 0)
     rpy_rad = [0.0, 0.0, 0.0]          # URDF roll-pitch-yaw (default 0 0 0)
     rectangle_m = [0.22, 0.12]         # contact rectangle, length x width (default: none)
+    [[buses]]                                                         # optional, repeated
+    joints = ["l_hip_yaw", ...]        # the CAN bus's nodes 1..n (1 to 8), in order; with buses,
+                                       # every joint is on exactly one bus (at most 8 buses)
 
 Unknown keys and wrong types are errors (a misspelt key is never ignored); the names are then
 checked against the URDF by urdf_to_header.check_description, as buildModel checks them.
@@ -29,7 +32,9 @@ class RobotConfigError(Exception):
     pass
 
 
-TOP_KEYS = {"base_link", "joints", "frames", "locked_joints", "frame_definitions"}
+TOP_KEYS = {"base_link", "joints", "frames", "locked_joints", "frame_definitions", "buses"}
+BUS_KEYS = {"joints"}
+MAX_BUSES, MAX_NODES_PER_BUS = 8, 8  # wbc::drivers::proto::kMaxBuses, kMaxNodesPerBus
 LOCKED_KEYS = {"name", "position_rad"}
 DEFINITION_KEYS = {"name", "link", "xyz_m", "rpy_rad", "rectangle_m"}
 
@@ -112,11 +117,38 @@ def read_config(path):
             "xyz": _numbers(entry.get("xyz_m", [0.0, 0.0, 0.0]), 3, f"{at}.xyz_m"),
             "rpy": _numbers(entry.get("rpy_rad", [0.0, 0.0, 0.0]), 3, f"{at}.rpy_rad"),
             "rectangle": tuple(_numbers(rectangle, 2, f"{at}.rectangle_m"))})
+    config["buses"] = _buses(data.get("buses", []), config["joints"], where)
     names = [n for n, _ in config["locked"]]
     for n in names:
         if names.count(n) > 1 or n in config["joints"]:
             raise RobotConfigError(f"{where}: locked joint '{n}' is listed twice, or also in joints")
     return config
+
+
+def _buses(buses, joints, where):
+    """[[buses]]: lists of joint names, node 1 first; every joint on exactly one bus."""
+    if not isinstance(buses, list):
+        raise RobotConfigError(f"{where}: buses: expected an array of tables ([[buses]])")
+    if len(buses) > MAX_BUSES:
+        raise RobotConfigError(f"{where}: buses: {len(buses)} buses, at most {MAX_BUSES}")
+    layout, seen = [], {}
+    for b, entry in enumerate(buses):
+        at = f"{where}: buses[{b}]"
+        _table(entry, BUS_KEYS, ["joints"], at)
+        nodes = _strings(entry["joints"], f"{at}.joints")
+        if len(nodes) > MAX_NODES_PER_BUS:
+            raise RobotConfigError(f"{at}.joints: {len(nodes)} nodes, at most {MAX_NODES_PER_BUS} on a bus")
+        for n in nodes:
+            if n not in joints:
+                raise RobotConfigError(f"{at}.joints: '{n}' is not one of the torque-controlled joints")
+            if n in seen:
+                raise RobotConfigError(f"{at}.joints: '{n}' is on bus {seen[n]} already")
+            seen[n] = b
+        layout.append([joints.index(n) for n in nodes])
+    missing = [j for j in joints if j not in seen]
+    if buses and missing:
+        raise RobotConfigError(f"{where}: buses: joints on no bus: {missing}")
+    return layout
 
 
 def frame_constant(name):
@@ -132,6 +164,9 @@ def emit_description(config, namespace, source, num, cstr):
     joints, frames, locked, definitions = config["joints"], config["frames"], config["locked"], config["definitions"]
     constants = [frame_constant(f) for f in frames]
     for c in constants:
+        if c in ("kFrameNames", "kFrameDefinitions"):
+            raise RobotConfigError(f"frames: '{frames[constants.index(c)]}' gives the constant {c}, which the "
+                                   f"header uses for an array (rename the frame)")
         if constants.count(c) > 1 or not re.fullmatch(r"kFrame[A-Za-z0-9_]+", c):
             raise RobotConfigError(f"frames: {[f for f, k in zip(frames, constants) if k == c]} give one constant "
                                    f"name '{c}' (rename a frame)")
@@ -159,6 +194,14 @@ def emit_description(config, namespace, source, num, cstr):
                        f"{{{', '.join(num(v) for v in rpy)}}}, {num(length)}, {num(width)}}},")
         out.append("};")
         definitions_ref = f"kFrameDefinitions, {len(definitions)}"
+    buses = config["buses"]
+    out.append(f"/// CAN buses ([[buses]]): node i + 1 of bus b is joint kBusJointOfNode[kBusNodeCounts[0] + ... + "
+               f"kBusNodeCounts[b - 1] + i] (wbc::drivers::driverConfigFromBuses).")
+    out.append(f"inline constexpr int kNumBuses = {len(buses)};")
+    if buses:
+        out.append("inline constexpr int kBusNodeCounts[kNumBuses] = {" + ", ".join(str(len(b)) for b in buses) + "};")
+        out.append("inline constexpr int kBusJointOfNode[kNumJoints] = {" +
+                   ", ".join(str(j) for b in buses for j in b) + "};")
     out += [f"inline constexpr RobotDescription kDescription{{{cstr(config['base_link'])}, kJointNames, kNumJoints, "
             f"kFrameNames, kNumFrames, {locked_ref}, {definitions_ref}}};", "",
             f"}}  // namespace wbc::{ns}", ""]

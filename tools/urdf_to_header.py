@@ -20,14 +20,13 @@ element, before anything is written:
   - a movable joint has a non-zero axis and a <limit> with lower <= upper, effort > 0 and
     velocity > 0 (a continuous joint the description locks may have none); joint types
     revolute, continuous or fixed; one tree, no loops;
-  - with --description HEADER (the build always passes it): the URDF is the robot that header
-    describes -- its base link is the root, its joints and locked joints are exactly the URDF's
-    movable joints, listed parents first, and its frames are URDF links; the names the Model
-    stores (robot, base, torque-controlled joints and the links they move, frames) fit a
-    wbc::Name; torque-controlled joints have a <limit>.
-
-  - with --config ROBOT.toml instead (tools/robot_config.py): the same checks against a robot
-    configuration file, and its robot-description header is written to --description-output.
+  - with --config ROBOT.toml (tools/robot_config.py; the build passes models/toro_like/robot.toml)
+    or --description HEADER (a hand-written description header): the URDF is the robot described
+    -- its base link is the root, its joints and locked joints are exactly the URDF's movable
+    joints, listed parents first, and its frames are URDF links or sound frame definitions; the
+    names the Model stores (robot, base, torque-controlled joints and the links they move,
+    frames) fit a wbc::Name; torque-controlled joints have a <limit>. With --config the
+    robot-description header is written to --description-output.
 
   urdf_to_header.py MODEL.urdf --output HEADER.hpp --namespace NAME
                     [--description ROBOT.hpp | --config ROBOT.toml --description-output DESC.hpp]
@@ -267,9 +266,9 @@ def check_tree(links, joints):
 
 
 def read_description(path):
-    """Base link, joint names, locked joint names and frame names of a robot-description
-    header (core/include/wbc/robots/<robot>.hpp: kJointNames, kFrameNames, kLockedJoints,
-    kDescription)."""
+    """Base link, joint names, locked joint names, frame names and frame definitions of a
+    robot-description header (arrays kJointNames, kFrameNames, kLockedJoints, kFrameDefinitions
+    and kDescription, as wbc/generated/<robot>_description.hpp has them)."""
     try:
         with open(path, encoding="utf-8") as f:
             text = f.read()
@@ -289,7 +288,15 @@ def read_description(path):
     base = re.search(r'RobotDescription\s+kDescription\s*\{\s*"([^"]*)"', text)
     if base is None or not joints or not frames:
         raise UrdfError(f"robot description {path}: cannot read kDescription / kJointNames / kFrameNames")
-    definitions = read_frame_definitions(array("kFrameDefinitions"), path) if "kFrameDefinitions" in text else []
+    # The definitions buildModel will see: those kDescription passes ("kFrameDefinitions, N").
+    init = re.search(r"RobotDescription\s+kDescription\s*\{(.*?)\};", text, re.S)
+    passed = re.search(r"kFrameDefinitions\s*,\s*(\d+)", init.group(1)) if init else None
+    definitions = []
+    if passed:
+        definitions = read_frame_definitions(array("kFrameDefinitions"), path)
+        if int(passed.group(1)) != len(definitions):
+            raise UrdfError(f"robot description {path}: kDescription passes {passed.group(1)} frame definitions, "
+                            f"kFrameDefinitions[] has {len(definitions)}")
     return base.group(1), joints, locked, frames, definitions
 
 
@@ -316,14 +323,19 @@ def read_frame_definitions(body, path):
     return definitions
 
 
-def check_frames(robot, link_names, frames, definitions, where):
-    """Each frame is a URDF link or defined; each definition is listed, not a link, defined
-    once, on a URDF link, finite, with a rectangle of two positive sides or none (as buildModel)."""
+def check_frames(robot, link_names, frames, definitions, where, keys=("kFrameNames", "kFrameDefinitions")):
+    """Each frame is listed once, and is a URDF link or defined; each definition is listed, not a
+    link, defined once, on a URDF link, finite, with a rectangle of two positive sides or none (as
+    buildModel). keys: what the messages call the frame list and the definitions."""
+    frames_key, definitions_key = keys
+    for f in frames:
+        if frames.count(f) > 1:
+            raise UrdfError(f"{where}: frame '{f}' is listed twice in {frames_key}")
     seen = set()
     for d in definitions:
         n, at = d["name"], f"{where}: frame definition '{d['name']}'"
         if n not in frames:
-            raise UrdfError(f"{at} is not listed in kFrameNames (misspelt?)")
+            raise UrdfError(f"{at} is not listed in {frames_key} (misspelt?)")
         if n in link_names:
             raise UrdfError(f"{at} has the name of a link of robot '{robot}' (ambiguous; rename it)")
         if n in seen:
@@ -338,7 +350,7 @@ def check_frames(robot, link_names, frames, definitions, where):
                             f"positive sides (or 0 x 0 for none)")
     for f in frames:
         if f not in link_names and f not in seen:
-            raise UrdfError(f"{where}: frame '{f}' is neither a link of robot '{robot}' nor in kFrameDefinitions")
+            raise UrdfError(f"{where}: frame '{f}' is neither a link of robot '{robot}' nor in {definitions_key}")
 
 
 NAME_CAPACITY = 48  # wbc::Name::kCapacity (core/include/wbc/core/model.hpp)
@@ -393,7 +405,8 @@ def check_description(robot, links, joints, description, path):
                             f"a wbc::Name); only the names of the robot, its base, torque-controlled joints and the "
                             f"links they move, and frames are limited")
     check_limits(joints, set(names))  # a torque-controlled joint needs its limits; a locked one is frozen
-    check_frames(robot, link_names, frames, definitions, where)
+    keys = ("frames", "[[frame_definitions]]") if path.endswith(".toml") else ("kFrameNames", "kFrameDefinitions")
+    check_frames(robot, link_names, frames, definitions, where, keys)
     # Parents first: the nearest description joint above each one must come earlier.
     order = {n: i for i, n in enumerate(names)}
     for n in names:
@@ -463,7 +476,7 @@ def main():
     ap.add_argument("--output", required=True)
     ap.add_argument("--namespace", required=True, help="identifier stem, e.g. toro_like")
     ap.add_argument("--description", help="robot-description header the URDF must match, "
-                                          "e.g. core/include/wbc/robots/toro_like.hpp")
+                                          "e.g. wbc/generated/toro_like_description.hpp")
     ap.add_argument("--config", help="robot configuration (TOML, tools/robot_config.py) the URDF must match, "
                                      "instead of --description; writes its description header to "
                                      "--description-output")

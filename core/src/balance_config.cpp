@@ -13,7 +13,8 @@ const char* describe(ConfigError error) {
     case ConfigError::kBadForceTorqueIndex: return "F/T sensor index outside the snapshot, or no sensor frame";
     case ConfigError::kContactBoxOffFrame:
       return "balancing frame's URDF collision box does not have its bottom face centred on the frame origin (an "
-             "ankle link?): no contact rectangle; give the contact frame a FrameDefinition in the robot description";
+             "ankle link?), or has a zero side: no contact rectangle; give the contact frame a FrameDefinition in the "
+             "robot description ([[frame_definitions]] in its robot configuration)";
     case ConfigError::kBadNullSpaceJoint: return "null-space joint out of range or repeated";
     case ConfigError::kModelNotInitialized: return "model not initialised";
     case ConfigError::kControllerActive: return "controller is active: deactivate before configure";

@@ -20,16 +20,16 @@ const char* describe(ModelBuildCode code) {
     case ModelBuildCode::kBaseHasParent: return "base link is the child of a joint";
     case ModelBuildCode::kMissingLimit: return "torque-controlled joint without a valid <limit> (lower <= upper, effort > 0, velocity > 0)";
     case ModelBuildCode::kInvalidAxis: return "zero joint axis";
-    case ModelBuildCode::kDuplicateName: return "duplicate name";
+    case ModelBuildCode::kDuplicateName: return "duplicate name (two links, two joints, or a joint or frame listed twice in the robot description)";
     case ModelBuildCode::kJointCountMismatch: return "torque-controlled joint count differs from the robot description";
     case ModelBuildCode::kMissingJoint: return "joint of the robot description is not a movable URDF joint";
     case ModelBuildCode::kJointOrder: return "robot description lists a joint before its parent joint";
     case ModelBuildCode::kInvalidBox: return "collision box with a negative or non-finite size, or a non-finite origin";
     case ModelBuildCode::kMissingFrame: return "frame of the robot description is neither a URDF link nor a frame definition";
-    case ModelBuildCode::kDescriptionMismatch: return "robot description sizes differ from the Model's compile-time sizes";
+    case ModelBuildCode::kDescriptionMismatch: return "robot description sizes differ from the Model's compile-time sizes, or a name list is missing";
     case ModelBuildCode::kFrameLinkMissing: return "frame definition names a link that is not in the URDF";
     case ModelBuildCode::kFrameNameClash: return "frame definition has the name of a URDF link, or is defined twice";
-    case ModelBuildCode::kInvalidFrameDefinition: return "frame definition with a non-finite placement, or a rectangle side negative, non-finite or alone zero";
+    case ModelBuildCode::kInvalidFrameDefinition: return "frame definition with a null name, a non-finite placement, or a rectangle side negative, non-finite or alone zero (or a negative count / null array)";
     case ModelBuildCode::kUnusedFrameDefinition: return "frame definition not listed in the robot description's frame names";
   }
   return "unknown";
@@ -291,7 +291,8 @@ namespace {
 
 const FrameDefinition* findDefinition(const RobotDescription& d, const char* name) {
   for (int k = 0; k < d.num_frame_definitions; ++k)
-    if (std::strcmp(d.frame_definitions[k].name, name) == 0) return &d.frame_definitions[k];
+    if (d.frame_definitions[k].name != nullptr && std::strcmp(d.frame_definitions[k].name, name) == 0)
+      return &d.frame_definitions[k];
   return nullptr;
 }
 
@@ -313,10 +314,33 @@ bool boxOnFrame(const UrdfLinkRecord& link) {
 
 }  // namespace
 
-ModelBuildResult checkFrameDefinitions(const RobotDescription& d, const UrdfView& urdf) {
+ModelBuildResult checkDescriptionNames(const RobotDescription& d, const UrdfView& urdf) {
+  // The name lists themselves: present, no null entry, no name twice (a joint listed twice would
+  // leave another joint out while the count still matches; a frame twice is two Frames).
+  if (d.joint_names == nullptr || d.frame_names == nullptr || d.base_link == nullptr)
+    return fail(ModelBuildCode::kDescriptionMismatch, "robot description", "a null name list");
+  if (d.num_locked_joints < 0 || (d.num_locked_joints > 0 && d.locked_joints == nullptr))
+    return fail(ModelBuildCode::kDescriptionMismatch, "robot description", "locked_joints");
+  if (d.num_frame_definitions < 0 || (d.num_frame_definitions > 0 && d.frame_definitions == nullptr))
+    return fail(ModelBuildCode::kInvalidFrameDefinition, "robot description", "frame_definitions");
+  for (int j = 0; j < d.num_joints; ++j) {
+    if (d.joint_names[j] == nullptr) return fail(ModelBuildCode::kMissingJoint, "joint", "(null)");
+    for (int o = 0; o < j; ++o)
+      if (std::strcmp(d.joint_names[o], d.joint_names[j]) == 0)
+        return fail(ModelBuildCode::kDuplicateName, "joint", d.joint_names[j]);
+  }
+  for (int k = 0; k < d.num_locked_joints; ++k)
+    if (d.locked_joints[k].name == nullptr) return fail(ModelBuildCode::kMissingJoint, "locked joint", "(null)");
+  for (int f = 0; f < d.num_frames; ++f) {
+    if (d.frame_names[f] == nullptr) return fail(ModelBuildCode::kMissingFrame, "frame", "(null)");
+    for (int o = 0; o < f; ++o)
+      if (std::strcmp(d.frame_names[o], d.frame_names[f]) == 0)
+        return fail(ModelBuildCode::kDuplicateName, "frame", d.frame_names[f]);
+  }
   for (int k = 0; k < d.num_frame_definitions; ++k) {
     const FrameDefinition& def = d.frame_definitions[k];
-    const char* name = def.name != nullptr ? def.name : "";
+    if (def.name == nullptr) return fail(ModelBuildCode::kInvalidFrameDefinition, "frame definition", "(null)");
+    const char* name = def.name;
     bool listed = false;
     for (int f = 0; f < d.num_frames; ++f) listed = listed || std::strcmp(d.frame_names[f], name) == 0;
     if (!listed) return fail(ModelBuildCode::kUnusedFrameDefinition, "frame definition", name);

@@ -4,8 +4,7 @@
 
 namespace wbc::toro_like {
 
-static_assert(generated::kToroLikeMovableJointCount ==
-                  kNumJoints + static_cast<int>(sizeof(kLockedJoints) / sizeof(kLockedJoints[0])),
+static_assert(generated::kToroLikeMovableJointCount == kNumJoints + kDescription.num_locked_joints,
               "models/toro_like.urdf: movable joint count differs from the description (torque-controlled + locked)");
 
 ModelBuildResult buildModel(Model& model) {

@@ -1,5 +1,7 @@
 #include "wbc/drivers/joint_bus_engine.hpp"
 
+#include "wbc/generated/toro_like_description.hpp"
+
 #include <cmath>
 #include <cstring>
 
@@ -489,17 +491,30 @@ BusCounters JointBusEngine::totalBusCounters() const {
   return t;
 }
 
-JointDriverConfig toroLikeDriverConfig(const char* const interfaces[4]) {
+JointDriverConfig driverConfigFromBuses(int num_buses, const int* node_counts, const int* joint_of_node,
+                                        const char* const* interfaces) {
   JointDriverConfig c;
-  c.num_buses = 4;
-  const int first[4] = {0, 6, 12, 19};
-  const int count[4] = {6, 6, 7, 6};
-  for (int b = 0; b < 4; ++b) {
+  if (num_buses < 1 || num_buses > proto::kMaxBuses || node_counts == nullptr || joint_of_node == nullptr ||
+      interfaces == nullptr)
+    return c;  // num_buses = 0: refused by configure()
+  int first = 0;
+  for (int b = 0; b < num_buses; ++b) {
+    const int count = node_counts[b];
+    if (count < 1 || count > proto::kMaxNodesPerBus) return JointDriverConfig{};
     BusLayout& bus = c.buses[static_cast<std::size_t>(b)];
     std::strncpy(bus.interface, interfaces[b] != nullptr ? interfaces[b] : "", kInterfaceNameCapacity - 1);
-    bus.num_nodes = count[b];
-    for (int n = 0; n < count[b]; ++n) bus.joint_of_node[static_cast<std::size_t>(n)] = first[b] + n;
+    bus.num_nodes = count;
+    for (int n = 0; n < count; ++n) bus.joint_of_node[static_cast<std::size_t>(n)] = joint_of_node[first + n];
+    first += count;
   }
+  c.num_buses = num_buses;
+  return c;
+}
+
+JointDriverConfig toroLikeDriverConfig(const char* const interfaces[4]) {
+  static_assert(toro_like::kNumBuses == 4, "models/toro_like/robot.toml: four buses");
+  JointDriverConfig c =
+      driverConfigFromBuses(toro_like::kNumBuses, toro_like::kBusNodeCounts, toro_like::kBusJointOfNode, interfaces);
   // Peak torques of a TORO-class robot (legs 130-180 N m, torso 100, arms 40-80 N m).
   const double limits[25] = {130, 130, 180, 180, 130, 100,  // left leg
                              130, 130, 180, 180, 130, 100,  // right leg

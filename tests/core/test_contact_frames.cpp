@@ -265,3 +265,73 @@ TEST_CASE("GIVEN a collision box with a bad size or origin WHEN built THEN kInva
   CHECK(result.code == ModelBuildCode::kInvalidBox);
   CHECK(std::string(result.element) == "link 'r_sole'");
 }
+
+TEST_CASE("GIVEN a description with a name listed twice, a null name or a bad definition array THEN refused, never a crash") {
+  static tl::Model model;
+  Description d;
+  RobotDescription bad = d.view();
+  std::array<const char*, tl::kNumJoints> joints{};
+  for (int j = 0; j < tl::kNumJoints; ++j) joints[static_cast<std::size_t>(j)] = tl::kJointNames[j];
+  ModelBuildCode expected = ModelBuildCode::kOk;
+  std::string element;
+  SUBCASE("a frame twice") {
+    d.frames[tl::kLeftFootFt] = "imu";
+    bad = d.view();
+    expected = ModelBuildCode::kDuplicateName;
+    element = "frame 'imu'";
+  }
+  SUBCASE("a joint twice (another one left out; the count still matches)") {
+    joints[24] = "l_wrist_roll";
+    bad.joint_names = joints.data();
+    expected = ModelBuildCode::kDuplicateName;
+    element = "joint 'l_wrist_roll'";
+  }
+  SUBCASE("a null frame name") {
+    d.frames[tl::kImu] = nullptr;
+    bad = d.view();
+    expected = ModelBuildCode::kMissingFrame;
+    element = "frame '(null)'";
+  }
+  SUBCASE("a null joint name") {
+    joints[3] = nullptr;
+    bad.joint_names = joints.data();
+    expected = ModelBuildCode::kMissingJoint;
+    element = "joint '(null)'";
+  }
+  SUBCASE("a null frame list") {
+    bad.frame_names = nullptr;
+    expected = ModelBuildCode::kDescriptionMismatch;
+    element = "robot description 'a null name list'";
+  }
+  SUBCASE("definitions: a count without an array") {
+    bad.num_frame_definitions = 1;
+    expected = ModelBuildCode::kInvalidFrameDefinition;
+    element = "robot description 'frame_definitions'";
+  }
+  SUBCASE("definitions: a negative count") {
+    d.definitions.push_back(leftContact());
+    bad = d.view();
+    bad.num_frame_definitions = -1;
+    expected = ModelBuildCode::kInvalidFrameDefinition;
+    element = "robot description 'frame_definitions'";
+  }
+  SUBCASE("a definition without a name") {
+    d.frames[tl::kLeftSole] = "";
+    FrameDefinition def = leftContact();
+    def.name = nullptr;
+    d.definitions.push_back(def);
+    bad = d.view();
+    expected = ModelBuildCode::kInvalidFrameDefinition;
+    element = "frame definition '(null)'";
+  }
+  SUBCASE("locked joints: a count without an array") {
+    bad.locked_joints = nullptr;
+    expected = ModelBuildCode::kDescriptionMismatch;
+    element = "robot description 'locked_joints'";
+  }
+  const Records intact;
+  const ModelBuildResult result = buildModel(bad, intact.view(), model);
+  CHECK_FALSE(model.initialized);
+  CHECK(result.code == expected);
+  CHECK(std::string(result.element) == element);
+}

@@ -18,25 +18,6 @@ namespace {
 
 bool samePose(const Pose& a, const Pose& b) { return a.rotation == b.rotation && a.translation == b.translation; }
 
-void checkSameModel(const tl::Model& a, const tl::Model& b) {
-  CHECK(a.total_mass_kg == b.total_mass_kg);
-  for (std::size_t k = 0; k < static_cast<std::size_t>(tl::Model::kNumBodies); ++k) {
-    CAPTURE(k);
-    CHECK(a.parent[k] == b.parent[k]);
-    CHECK(samePose(a.X_parent_joint[k], b.X_parent_joint[k]));
-    CHECK(a.joint_axis[k] == b.joint_axis[k]);
-    CHECK(a.inertia[k].mass_kg == b.inertia[k].mass_kg);
-    CHECK(a.inertia[k].com == b.inertia[k].com);
-    CHECK(a.inertia[k].inertia_com == b.inertia[k].inertia_com);
-    CHECK(std::strcmp(a.body_names[k].text, b.body_names[k].text) == 0);
-  }
-  for (std::size_t j = 0; j < static_cast<std::size_t>(tl::kNumJoints); ++j) {
-    CHECK(std::strcmp(a.joint_names[j].text, b.joint_names[j].text) == 0);
-    CHECK(a.limits[j].torque_max_Nm == b.limits[j].torque_max_Nm);
-    CHECK(a.limits[j].position_min_rad == b.limits[j].position_min_rad);
-  }
-}
-
 }  // namespace
 
 TEST_CASE("GIVEN models/toro_like/robot.toml THEN TORO's description has the pinned joint order, frames and locked neck") {
@@ -59,7 +40,6 @@ TEST_CASE("GIVEN models/toro_like/robot.toml THEN TORO's description has the pin
   CHECK(tl::kLockedJoints[0].position_rad == 0.0);
   CHECK(tl::kLockedJoints[1].position_rad == 0.0);
   CHECK(tl::kDescription.num_frame_definitions == 0);
-  CHECK(test::toroModel().initialized);
 }
 
 TEST_CASE("GIVEN a configuration with a frame definition THEN the Model's frame is where the URDF's l_sole is") {
@@ -67,7 +47,6 @@ TEST_CASE("GIVEN a configuration with a frame definition THEN the Model's frame 
   REQUIRE(tk::kDescription.num_frame_definitions == 1);
   static tl::Model model;
   REQUIRE(buildModel(tk::kDescription, generated::kToroContactUrdf, model).ok());
-  checkSameModel(model, test::toroModel());
   const Frame& defined = model.frames[tk::kFrameLContact];
   const Frame& urdf = test::toroModel().frames[tl::kLeftSole];
   CHECK(std::string(defined.name.text) == "l_contact");

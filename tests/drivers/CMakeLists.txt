@@ -13,6 +13,8 @@ endfunction()
 set(WBC_DOCTEST_MAIN ${PROJECT_SOURCE_DIR}/tests/core/doctest_main.cpp)
 wbc_add_driver_test(test_crc test_crc.cpp ${WBC_DOCTEST_MAIN})
 wbc_add_driver_test(test_joint_protocol test_joint_protocol.cpp ${WBC_DOCTEST_MAIN})
+# The bus layout from the robot configuration (issue 14): driverConfigFromBuses.
+wbc_add_driver_test(test_bus_layout test_bus_layout.cpp ${WBC_DOCTEST_MAIN})
 wbc_add_driver_test(test_e2e test_e2e.cpp ${WBC_DOCTEST_MAIN})
 wbc_add_driver_test(test_error_frames test_error_frames.cpp ${WBC_DOCTEST_MAIN})
 wbc_add_driver_test(test_bus_restarter test_bus_restarter.cpp ${WBC_DOCTEST_MAIN})

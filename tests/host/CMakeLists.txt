@@ -5,6 +5,10 @@ target_compile_definitions(test_urdf_loader PRIVATE
   WBC_TORO_URDF="${PROJECT_SOURCE_DIR}/models/toro_like.urdf"
   WBC_BAD_URDF_DIR="${CMAKE_CURRENT_SOURCE_DIR}/bad_urdf")
 add_test(NAME test_urdf_loader COMMAND test_urdf_loader)
+# A shifted and turned collision box through the generator, for the loader test to compare.
+wbc_generate_robot_header(TARGET test_urdf_loader URDF bad_urdf/boxed_mini.urdf NAMESPACE boxed_mini
+                          DESCRIPTION bad_urdf/mini_description.hpp)
+target_link_libraries(test_urdf_loader PRIVATE wbc_core)
 
 add_test(NAME test_urdf_to_header
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_urdf_to_header.py

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "urdf_loader.hpp"
+#include "wbc/generated/boxed_mini_urdf.hpp"
 #include "wbc/robots/toro_like.hpp"
 
 using namespace wbc;
@@ -289,4 +290,27 @@ TEST_CASE("GIVEN a sole collision box with an <origin> WHEN read with urdfdom TH
   REQUIRE(buildModel(tl::kDescription, plate.view(), model).ok());
   CHECK(model.frames[tl::kLeftSole].rectangle_source == RectangleSource::kUrdfBox);
   CHECK(model.frames[tl::kLeftSole].rectangle_length_m == 0.22);
+}
+
+TEST_CASE("GIVEN a shifted and turned collision box WHEN read by urdfdom and by the generator THEN the records agree bit for bit") {
+  const tools::UrdfRecords loaded = tools::readUrdfFile(std::string(WBC_BAD_URDF_DIR) + "/boxed_mini.urdf");
+  const UrdfView a = loaded.view();
+  const UrdfView& b = generated::kBoxedMiniUrdf;
+  REQUIRE(a.num_links == b.num_links);
+  int compared = 0;
+  for (int i = 0; i < a.num_links; ++i)
+    for (int k = 0; k < b.num_links; ++k) {
+      if (std::strcmp(a.links[i].name, b.links[k].name) != 0) continue;
+      CAPTURE(a.links[i].name);
+      const UrdfLinkRecord& x = a.links[i];
+      const UrdfLinkRecord& y = b.links[k];
+      CHECK(x.has_box == y.has_box);
+      for (int c = 0; c < 3; ++c) {
+        CHECK(x.box_size[c] == y.box_size[c]);
+        CHECK(x.box_origin.xyz[c] == y.box_origin.xyz[c]);
+      }
+      for (int c = 0; c < 4; ++c) CHECK(x.box_origin.quaternion_xyzw[c] == y.box_origin.quaternion_xyzw[c]);
+      compared += x.has_box ? 1 : 0;
+    }
+  CHECK(compared == 1);  // link b
 }

@@ -183,6 +183,7 @@ with tempfile.TemporaryDirectory() as tmp:
         text = mini_text.replace('kFrameNames[1] = {"b"}', f"kFrameNames[{len(frames)}] = {{" +
                                  ", ".join(f'"{f}"' for f in frames) + "}").replace("kFrameNames, 1", f"kFrameNames, {len(frames)}")
         if definitions:
+            text = text.replace("nullptr, 0};", f"nullptr, 0, kFrameDefinitions, {len(definitions)}}};")
             text = text.replace("inline constexpr RobotDescription",
                                 "inline constexpr FrameDefinition kFrameDefinitions[] = {\n" +
                                 "".join(f"    {d},\n" for d in definitions) + "};\ninline constexpr RobotDescription")
@@ -202,7 +203,16 @@ with tempfile.TemporaryDirectory() as tmp:
         (["b", "b_contact"], [contact.replace("-0.05", "kDrop")], 1, "frame definition 'b_contact': cannot read its numbers"),
         (["b", "b_contact"], [contact.replace(", 0.1}", "}")], 1, "cannot read every kFrameDefinitions entry"),
         (["b", "b_contact"], [], 1, "frame 'b_contact' is neither a link of robot 'mini' nor in kFrameDefinitions"),
+        (["b", "b"], [], 1, "frame 'b' is listed twice in kFrameNames"),
     ]
+    # kDescription must pass the definitions (what buildModel sees): a count that differs from
+    # the array stops the build; an array kDescription does not pass is not checked.
+    path = with_frames(["b", "b_contact"], [contact])
+    text = open(path).read()
+    open(path, "w").write(text.replace("kFrameDefinitions, 1}", "kFrameDefinitions, 2}"))
+    r = run(os.path.join(bad_dir, "valid_mini.urdf"), "--output", out + "fdn", "--namespace", "mini", "--description", path)
+    report(r.returncode == 1 and "kDescription passes 2 frame definitions, kFrameDefinitions[] has 1" in r.stderr,
+           f"kDescription's definition count differs from the array: {first_line(r.stderr)}")
     for k, (frames, definitions, status, expected) in enumerate(frame_cases):
         target = out + f"fd{k}"
         r = run(os.path.join(bad_dir, "valid_mini.urdf"), "--output", target, "--namespace", "mini", "--description",
@@ -267,6 +277,16 @@ with tempfile.TemporaryDirectory() as tmp:
          'rectangle_m = [0.2]\n', 1, "rectangle_m: expected a list of 2 numbers"),
         (mini_config.replace('["b"]', '["c_d", "c-d"]') + '[[frame_definitions]]\nname = "c_d"\nlink = "b"\n'
          '[[frame_definitions]]\nname = "c-d"\nlink = "b"\n', 1, "give one constant name 'kFrameCD'"),
+        (mini_config.replace('["b"]', '["b", "names"]') + '[[frame_definitions]]\nname = "names"\nlink = "b"\n', 1,
+         "'names' gives the constant kFrameNames, which the header uses for an array"),
+        (mini_config.replace('["b"]', '["b", "c"]'), 1, "frame 'c' is neither a link of robot 'mini' nor in [[frame_definitions]]"),
+        (mini_config + '[[buses]]\njoints = ["j2", "j1"]\n', 0, ""),
+        (mini_config + '[[buses]]\njoints = ["j1"]\n', 1, "buses: joints on no bus: ['j2']"),
+        (mini_config + '[[buses]]\njoints = ["j1"]\n[[buses]]\njoints = ["j1", "j2"]\n', 1,
+         "buses[1].joints: 'j1' is on bus 0 already"),
+        (mini_config + '[[buses]]\njoints = ["j1", "j3"]\n', 1, "buses[0].joints: 'j3' is not one of the torque-controlled joints"),
+        (mini_config + '[[buses]]\njoints = ["j1", "j2"]\nnodes = 2\n', 1, "buses[0]: unknown key ['nodes']"),
+        (mini_config + "".join('[[buses]]\njoints = ["j1"]\n' for _ in range(9)), 1, "buses: 9 buses, at most 8"),
     ]
     for k, (text, status, expected) in enumerate(config_cases):
         path = os.path.join(tmp, "c.toml")
@@ -276,6 +296,13 @@ with tempfile.TemporaryDirectory() as tmp:
         ok = r.returncode == status and expected in r.stderr and "Traceback" not in r.stderr and \
             os.path.exists(out + f"cu{k}") == (status == 0) and os.path.exists(out + f"cd{k}") == (status == 0)
         report(ok, f"config {text.splitlines()[-1]!r}: rc {r.returncode}: {first_line(r.stderr)}")
+    # The bus table of the first bus case: node 1 of bus 0 is j2 (joint 1), node 2 is j1 (joint 0).
+    open(path, "w").write(mini_config + '[[buses]]\njoints = ["j2", "j1"]\n')
+    r = run(os.path.join(bad_dir, "valid_mini.urdf"), "--output", out + "bu", "--namespace", "mini", "--config", path,
+            "--description-output", out + "bd")
+    text = open(out + "bd").read() if r.returncode == 0 else ""
+    report("kNumBuses = 1;" in text and "kBusNodeCounts[kNumBuses] = {2};" in text and
+           "kBusJointOfNode[kNumJoints] = {1, 0};" in text, f"[[buses]] -> kNumBuses, kBusNodeCounts, kBusJointOfNode (rc {r.returncode})")
     for args in (["--config", path], ["--config", path, "--description", mini_description, "--description-output", out + "x"],
                  ["--description-output", out + "x"]):
         r = run(os.path.join(bad_dir, "valid_mini.urdf"), "--output", out + "ca", "--namespace", "mini", *args)
@@ -322,8 +349,8 @@ add_custom_target(gen ALL DEPENDS ${{CMAKE_BINARY_DIR}}/gen.hpp)
         # CONFIG, which the function passes to the generator as --config.
         rule = open(core_cmakelists).read()
         module = open(robot_module).read() if robot_module else ""
-        report("wbc_generate_robot_header(" in rule and "CONFIG" in rule and "robot.toml" in rule and
-               "urdf_to_header" in module and "--config" in module and "--description" in module,
+        report("CONFIG ${PROJECT_SOURCE_DIR}/models/toro_like/robot.toml" in rule and "wbc_generate_robot_header(" in rule and
+               "urdf_to_header" in module and '--config "${config}" --description-output' in module,
                "core/CMakeLists.txt runs the generator with --config models/toro_like/robot.toml (wbc_generate_robot_header)")
 
 print(f"{passed} passed, {failures} failed")

@@ -19,9 +19,9 @@
 
 namespace {
 
-constexpr int kLocked = static_cast<int>(sizeof(wbc::toro_like::kLockedJoints) / sizeof(wbc::toro_like::kLockedJoints[0]));
+constexpr int kLocked = wbc::toro_like::kDescription.num_locked_joints;
 static_assert(wbc::generated::kMyRobotMovableJointCount == wbc::toro_like::kNumJoints + kLocked,
-              "the generated header's movable joints: the 25 torque-controlled + 2 locked of toro_like.hpp");
+              "the generated header's movable joints: the 25 torque-controlled + 2 locked of TORO's description");
 static_assert(wbc::generated::kMyRobotInertiaPolicy == wbc::InertiaPolicy::kReject, "INERTIA_POLICY reject");
 
 int failures = 0;

@@ -34,8 +34,9 @@ enum class RectangleSource : std::uint8_t {
   kUrdfBox,          ///< the link's first collision box, whose bottom face is centred on the frame origin
   kDefinition,       ///< a FrameDefinition of the robot description
   kUrdfBoxOffFrame,  ///< the link has a collision box whose bottom face is not centred on the frame
-                     ///< origin in its x-y plane (e.g. an ankle link): no rectangle, and a balancing
-                     ///< configuration naming it is refused (define the contact frame instead)
+                     ///< origin in its x-y plane (e.g. an ankle link), or with a zero side: no
+                     ///< rectangle, and a balancing configuration naming it is refused (define the
+                     ///< contact frame instead)
 };
 
 /// An operational frame rigidly attached to a body (sole, TCP, IMU, F/T sensor, ...).

@@ -28,14 +28,14 @@ enum class ModelBuildCode : std::uint8_t {
   kBaseHasParent = 110,     ///< the base link is the child of a joint
   kMissingLimit = 111,      ///< a torque-controlled joint without a usable <limit> (a locked one needs none)
   kInvalidAxis = 112,       ///< a zero joint axis
-  kDuplicateName = 113,     ///< two links or two joints with one name
+  kDuplicateName = 113,     ///< two links or two joints with one name, or a joint or frame the description lists twice
   kInvalidBox = 114,        ///< a collision box with a negative or non-finite size, or a non-finite <origin>
   // 130-149: the URDF does not match the compile-time robot description
   kJointCountMismatch = 130,  ///< URDF torque-controlled joint count != kNumJoints
   kMissingJoint = 131,        ///< a description joint (or locked joint) not movable in the URDF
   kJointOrder = 132,          ///< description lists a joint before the joint it hangs from
   kMissingFrame = 133,        ///< a description frame is neither a URDF link nor defined by a FrameDefinition
-  kDescriptionMismatch = 134, ///< description sizes differ from the Model's compile-time sizes
+  kDescriptionMismatch = 134, ///< description sizes differ from the Model's compile-time sizes, or a null name list
   kFrameLinkMissing = 135,    ///< a FrameDefinition's link is not a URDF link
   kFrameNameClash = 136,      ///< a FrameDefinition has a URDF link's name, or one name is defined twice
   kInvalidFrameDefinition = 137,  ///< non-finite placement; a rectangle side negative, non-finite, or only one zero
@@ -100,8 +100,9 @@ Matrix3 nearestValidInertia(const Matrix3& inertia);
 ModelBuildResult resolveFrame(const RobotDescription& description, const UrdfView& urdf, const TreeTables& tables,
                               int f, Frame& frame);
 
-/// Every FrameDefinition is listed in frame_names, is not a URDF link, and is defined once.
-ModelBuildResult checkFrameDefinitions(const RobotDescription& description, const UrdfView& urdf);
+/// The description's lists: present, no null name, no joint or frame listed twice; every
+/// FrameDefinition listed in frame_names, not a URDF link, defined once, on a URDF link, sound.
+ModelBuildResult checkDescriptionNames(const RobotDescription& description, const UrdfView& urdf);
 
 /// Pose of a URDF link frame in the frame of the body it belongs to.
 Pose linkInBody(const UrdfView& urdf, const TreeTables& tables, int link);
@@ -128,7 +129,7 @@ ModelBuildResult buildModel(const RobotDescription& description, const UrdfView&
     detail::setElement(result, "robot description", "sizes");
     return result;
   }
-  result = detail::checkFrameDefinitions(description, urdf);
+  result = detail::checkDescriptionNames(description, urdf);
   if (!result.ok()) return result;
   static detail::TreeTables tables;  // configure-time workspace; not re-entrant
   result = detail::resolveTree(description, urdf, NJ, options, tables);

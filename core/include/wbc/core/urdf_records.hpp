@@ -1,6 +1,6 @@
 #pragma once
 /// Raw URDF content as plain records: exactly the numbers a URDF file holds, nothing derived.
-/// Two producers fill these and must agree (tests/host/test_model_sources.cpp):
+/// Two producers fill these and must agree (tests/host/test_urdf_loader.cpp):
 ///  - on the host, tools/urdf_loader (urdfdom);
 ///  - for board builds, a header generated at build time by tools/urdf_to_header.py.
 /// buildModel() turns the records into a Model. Strings are borrowed, never copied here.

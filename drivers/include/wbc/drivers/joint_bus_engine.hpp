@@ -284,9 +284,19 @@ void exportMeasurements(const JointBusEngine& engine, JointMeasurements<NJ>& out
   }
 }
 
-/// The default 4-bus layout of the TORO-like robot (wbc/robots/toro_like.hpp bus order):
-/// bus 0 left leg (joints 0-5), bus 1 right leg (6-11), bus 2 torso yaw and right arm (12-18),
-/// bus 3 left arm (19-24); node i + 1 is the i-th joint of its bus. interfaces[b] names bus b.
+/// The bus layout of a robot configuration ([[buses]] in its robot.toml, generated as kNumBuses,
+/// kBusNodeCounts and kBusJointOfNode in wbc/generated/<robot>_description.hpp; docs/robots.md):
+/// node i + 1 of bus b is joint joint_of_node[node_counts[0] + ... + node_counts[b - 1] + i], and
+/// interfaces[b] names bus b. The other fields keep their defaults, and torque_limit_Nm is 0:
+/// the caller sets the limits. A bus count outside 1..kMaxBuses, a node count outside
+/// 1..kMaxNodesPerBus or a null pointer gives num_buses = 0, which configure() refuses
+/// (kInvalidConfig); configure() also refuses a joint on no bus or on two.
+JointDriverConfig driverConfigFromBuses(int num_buses, const int* node_counts, const int* joint_of_node,
+                                        const char* const* interfaces);
+
+/// The TORO-like robot's 4 buses (models/toro_like/robot.toml): bus 0 left leg (joints 0-5),
+/// bus 1 right leg (6-11), bus 2 torso yaw and right arm (12-18), bus 3 left arm (19-24), with
+/// its peak torques as limits. interfaces[b] names bus b.
 JointDriverConfig toroLikeDriverConfig(const char* const interfaces[4]);
 
 }  // namespace wbc::drivers
