@@ -24,6 +24,13 @@ if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
                                                       ${WBC_ROOT}/core/include)
   target_include_directories(wbc_fuzz_protocol SYSTEM PUBLIC ${WBC_EIGEN_DIR})
   target_compile_definitions(wbc_fuzz_protocol PUBLIC EIGEN_MPL2_ONLY)
+  # toroLikeDriverConfig (in the protocol sources) reads TORO's bus layout from the description
+  # generated from models/toro_like/robot.toml, as in the main build.
+  find_package(Python3 COMPONENTS Interpreter REQUIRED)
+  set(WBC_URDF_TO_HEADER ${WBC_ROOT}/tools/urdf_to_header.py)
+  include(${WBC_ROOT}/cmake/WbcRobot.cmake)
+  wbc_generate_robot_header(TARGET wbc_fuzz_protocol SCOPE PUBLIC URDF ${WBC_ROOT}/models/toro_like.urdf
+                            NAMESPACE toro_like CONFIG ${WBC_ROOT}/models/toro_like/robot.toml)
   # The library is instrumented for coverage and the sanitizers, without libFuzzer's main.
   target_compile_options(wbc_fuzz_protocol PRIVATE -g -O1 -fno-omit-frame-pointer
                          -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -Wall -Wextra -Werror)
