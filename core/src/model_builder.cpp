@@ -54,6 +54,12 @@ int findUrdfJoint(const UrdfView& urdf, const char* name) {
     if (std::strcmp(urdf.joints[j].name, name) == 0) return j;
   return -1;
 }
+/// Index of name among the first count entries of names (non-null), or -1.
+int indexOfName(const char* const* names, int count, const char* name) {
+  for (int i = 0; i < count; ++i)
+    if (std::strcmp(names[i], name) == 0) return i;
+  return -1;
+}
 bool movable(UrdfJointType t) { return t == UrdfJointType::kRevolute || t == UrdfJointType::kContinuous; }
 
 /// A <limit> the Model can use: effort and velocity positive; for a revolute joint lower <= upper.
@@ -325,25 +331,22 @@ ModelBuildResult checkDescriptionNames(const RobotDescription& d, const UrdfView
     return fail(ModelBuildCode::kInvalidFrameDefinition, "robot description", "frame_definitions");
   for (int j = 0; j < d.num_joints; ++j) {
     if (d.joint_names[j] == nullptr) return fail(ModelBuildCode::kMissingJoint, "joint", "(null)");
-    for (int o = 0; o < j; ++o)
-      if (std::strcmp(d.joint_names[o], d.joint_names[j]) == 0)
-        return fail(ModelBuildCode::kDuplicateName, "joint", d.joint_names[j]);
+    if (indexOfName(d.joint_names, j, d.joint_names[j]) >= 0)
+      return fail(ModelBuildCode::kDuplicateName, "joint", d.joint_names[j]);
   }
   for (int k = 0; k < d.num_locked_joints; ++k)
     if (d.locked_joints[k].name == nullptr) return fail(ModelBuildCode::kMissingJoint, "locked joint", "(null)");
   for (int f = 0; f < d.num_frames; ++f) {
     if (d.frame_names[f] == nullptr) return fail(ModelBuildCode::kMissingFrame, "frame", "(null)");
-    for (int o = 0; o < f; ++o)
-      if (std::strcmp(d.frame_names[o], d.frame_names[f]) == 0)
-        return fail(ModelBuildCode::kDuplicateName, "frame", d.frame_names[f]);
+    if (indexOfName(d.frame_names, f, d.frame_names[f]) >= 0)
+      return fail(ModelBuildCode::kDuplicateName, "frame", d.frame_names[f]);
   }
   for (int k = 0; k < d.num_frame_definitions; ++k) {
     const FrameDefinition& def = d.frame_definitions[k];
     if (def.name == nullptr) return fail(ModelBuildCode::kInvalidFrameDefinition, "frame definition", "(null)");
     const char* name = def.name;
-    bool listed = false;
-    for (int f = 0; f < d.num_frames; ++f) listed = listed || std::strcmp(d.frame_names[f], name) == 0;
-    if (!listed) return fail(ModelBuildCode::kUnusedFrameDefinition, "frame definition", name);
+    if (indexOfName(d.frame_names, d.num_frames, name) < 0)
+      return fail(ModelBuildCode::kUnusedFrameDefinition, "frame definition", name);
     if (findLink(urdf, name) >= 0) return fail(ModelBuildCode::kFrameNameClash, "frame definition", name);
     if (findDefinition(d, name) != &def) return fail(ModelBuildCode::kFrameNameClash, "frame definition", name);
     if (def.link == nullptr || findLink(urdf, def.link) < 0) return fail(ModelBuildCode::kFrameLinkMissing, "frame definition", name);
